@@ -1,0 +1,22 @@
+"""``python -m backend [--host H] [--port P]``: the REST service on uvicorn."""
+
+from __future__ import annotations
+
+import argparse
+
+import uvicorn
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description="RudderLab REST service")
+    parser.add_argument("--host", default="127.0.0.1")
+    parser.add_argument("--port", type=int, default=8000)
+    args = parser.parse_args()
+    print(
+        f"RudderLab API: http://{args.host}:{args.port}/api/v1  (docs: http://{args.host}:{args.port}/docs)"
+    )
+    uvicorn.run("backend.api.app:app", host=args.host, port=args.port, log_level="info")
+
+
+if __name__ == "__main__":
+    main()

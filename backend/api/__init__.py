@@ -1,0 +1,1 @@
+"""The REST service: FastAPI app, one router per resource, ``convert.py`` the one seam to the physics."""

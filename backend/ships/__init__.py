@@ -1,0 +1,1 @@
+"""Ship physics: numpy/scipy/numba only, no web imports. Entry points are in ``simulate.py``."""

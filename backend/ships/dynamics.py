@@ -1,0 +1,229 @@
+"""4-DOF (surge, sway, roll, yaw) rigid-body dynamics of the Perez-Blanke ships, eqs. (10), (11), (44)-(46).
+
+State ``x = [u, v, p, r, phi, psi, x_north, y_east]`` (SI, rad). The right-hand side is a pure function
+``pb4_rhs(x, delta, P, S, dx)`` of the state, the actual rudder angle and two arrays built once per run by
+:func:`pb4_pack`: ``P`` (float parameters, layout below) and ``S`` (the int structure of the hull terms).
+
+Hydrodynamic forces are summed as coefficient x monomial (``terms.py``). For a model in the prime system
+(the container ship), the monomials are formed from primed variables and the sums are scaled by
+1/2 rho U^2 L^2 (forces) and 1/2 rho U^2 L^3 (moments) at each evaluation, with the state kept dimensional
+(Fossen eqs. (7.80)-(7.81)); mass, inertia and added masses are dimensional constants.
+
+Every vessel family's ``P`` starts with the steering machine: ``P[0:3] = [delta_max (rad), delta_dot_max
+(rad/s), servo gain (1/s)]`` (used by ``integrate.py``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from backend.ships import terms
+from backend.ships.forces.hull import term_sum
+from backend.ships.forces.restoring import restoring_moment
+from backend.ships.forces.rudder import add_fin_forces
+
+# --- layout of P ---------------------------------------------------------------------------------------
+DELTA_MAX, DELTA_DOT_MAX, SERVO_GAIN = 0, 1, 2
+HINV = 3  # 16 entries: inverse of the 4x4 mass matrix H of eq. (45) (u, v, p, r block), row-major
+MASS, X_G, Z_G = 19, 20, 21
+PRIME, LENGTH, RHO, U_NOM = 22, 23, 24, 25
+RHO_G_DISP, GM, BM = 26, 27, 28
+THRUST = 29  # constant available thrust (1 - t) T (N) balancing the surge force at the approach speed
+N_FINS = 30
+FIN0 = 31  # per fin: lever x, y, z (CP - CG, m), cos tilt, sin tilt, f_max / U^2 (N s^2/m^2), stall (rad)
+FIN_STRIDE = 7
+MAX_FINS = 2
+COEF0 = FIN0 + FIN_STRIDE * MAX_FINS  # hull coefficients: (n_monomials, 4) block, see terms.TermTable
+
+WORK_SIZE = 32  # scratch floats the right-hand side needs (factors, accumulators)
+
+STATE_NAMES = ("u", "v", "p", "r", "phi", "psi", "north", "east")
+N_STATES = len(STATE_NAMES)
+
+
+@dataclass(frozen=True)
+class Fin:
+    """A rudder or fin for the physical lift model, eqs. (30)-(40). Lengths in m, angles in rad."""
+
+    lever: tuple[float, float, float]  # CP - CG in body axes
+    tilt: float
+    lift_per_speed2: float  # f_max / U^2 = 1/2 rho C_L A_r (V_av / U)^2, N s^2 / m^2
+    stall: float
+
+
+@dataclass(frozen=True)
+class RigidBody:
+    """Mass properties and added masses (all dimensional, SI)."""
+
+    m: float
+    x_g: float
+    z_g: float
+    i_xx: float
+    i_zz: float
+    x_udot: float
+    y_vdot: float
+    y_pdot: float
+    y_rdot: float
+    k_vdot: float
+    k_pdot: float
+    k_rdot: float
+    n_vdot: float
+    n_pdot: float
+    n_rdot: float
+
+    def mass_matrix(self) -> np.ndarray:
+        """H of eq. (45) restricted to (u, v, p, r), shape (4, 4)."""
+        m, xg, zg = self.m, self.x_g, self.z_g
+        return np.array(
+            [
+                [m - self.x_udot, 0.0, 0.0, 0.0],
+                [0.0, m - self.y_vdot, -(m * zg + self.y_pdot), m * xg - self.y_rdot],
+                [0.0, -(m * zg + self.k_vdot), self.i_xx - self.k_pdot, -self.k_rdot],
+                [0.0, m * xg - self.n_vdot, -self.n_pdot, self.i_zz - self.n_rdot],
+            ]
+        )
+
+
+def pb4_pack(
+    *,
+    steering: tuple[float, float, float],
+    body: RigidBody,
+    prime: bool,
+    length: float,
+    rho: float,
+    u_nom: float,
+    rho_g_disp: float,
+    gm: float,
+    bm: float,
+    fins: tuple[Fin, ...],
+    term_names: tuple[str, ...],
+    term_values: np.ndarray,
+    approach_speed: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Build ``(P, S)`` for :func:`pb4_rhs`, with the thrust that balances surge at ``approach_speed``."""
+    if len(fins) > MAX_FINS:
+        raise ValueError(f"at most {MAX_FINS} fins")
+    table = terms.term_table(term_names)
+    structure = table.factors
+    P = np.zeros(COEF0 + table.n_coefficients)
+    P[DELTA_MAX], P[DELTA_DOT_MAX], P[SERVO_GAIN] = steering
+    P[HINV : HINV + 16] = np.linalg.inv(body.mass_matrix()).ravel()
+    P[MASS], P[X_G], P[Z_G] = body.m, body.x_g, body.z_g
+    P[PRIME], P[LENGTH], P[RHO], P[U_NOM] = float(prime), length, rho, u_nom
+    P[RHO_G_DISP], P[GM], P[BM] = rho_g_disp, gm, bm
+    P[N_FINS] = len(fins)
+    for i, fin in enumerate(fins):
+        base = FIN0 + FIN_STRIDE * i
+        P[base : base + 3] = fin.lever
+        P[base + 3], P[base + 4] = math.cos(fin.tilt), math.sin(fin.tilt)
+        P[base + 5], P[base + 6] = fin.lift_per_speed2, fin.stall
+    P[COEF0:] = table.coefficients(term_values)
+    # Straight running at the approach speed: all but surge are zero, so the thrust is minus the surge force.
+    x0 = straight_running(approach_speed)
+    forces = np.zeros(4)
+    hydro_forces(x0, 0.0, P, structure, forces, np.zeros(WORK_SIZE))
+    P[THRUST] = -forces[0]
+    return P, structure
+
+
+def straight_running(speed: float) -> np.ndarray:
+    """Initial state: straight running at ``speed`` (m/s) on heading 0 from the origin."""
+    x = np.zeros(N_STATES)
+    x[0] = speed
+    return x
+
+
+@njit(cache=True, nogil=True)
+def hydro_forces(
+    x: np.ndarray, delta: float, P: np.ndarray, S: np.ndarray, out: np.ndarray, work: np.ndarray
+) -> None:
+    """External forces X, Y (N) and moments K, N (N m) on the hull: hydrodynamics, rudders, restoring,
+    thrust; without the rigid-body Coriolis terms. Writes ``out[0:4]``; ``work`` is scratch space of
+    at least ``WORK_SIZE`` floats (no allocation in the hot loop).
+    """
+    u, v, p, r, phi = x[0], x[1], x[2], x[3], x[4]
+    speed = math.sqrt(u * u + v * v)
+    f = work[: terms.N_FACTORS]
+    if P[PRIME] != 0.0:
+        length = P[LENGTH]
+        f[terms.V] = v / speed
+        f[terms.R] = r * length / speed
+        f[terms.P] = p * length / speed
+        f[terms.U] = (speed - P[U_NOM]) / speed  # u'_a of eq. (13)
+        q_force = 0.5 * P[RHO] * speed * speed * length * length
+        q_moment = q_force * length
+    else:
+        f[terms.V] = v
+        f[terms.R] = r
+        f[terms.P] = p
+        f[terms.U] = u
+        q_force = 1.0
+        q_moment = 1.0
+    f[terms.ONE] = 1.0
+    f[terms.PHI] = phi
+    f[terms.D] = delta
+    f[terms.ABS_V] = abs(f[terms.V])
+    f[terms.ABS_R] = abs(f[terms.R])
+    f[terms.ABS_P] = abs(f[terms.P])
+    f[terms.ABS_PHI] = abs(phi)
+    f[terms.ABS_D] = abs(delta)
+    f[terms.ABS_U] = abs(f[terms.U])
+    acc = work[terms.N_FACTORS : terms.N_FACTORS + 4]
+    acc[:] = 0.0
+    term_sum(f, S, P[COEF0:], acc)
+    out[0] = acc[0] * q_force + P[THRUST]
+    out[1] = acc[1] * q_force
+    out[2] = acc[2] * q_moment + restoring_moment(phi, P[RHO_G_DISP], P[GM], P[BM])
+    out[3] = acc[3] * q_moment
+    n_fins = int(P[N_FINS])
+    if n_fins > 0:
+        speed2 = speed * speed
+        sin_d = math.sin(delta)
+        cos_d = math.cos(delta)
+        for i in range(n_fins):
+            base = FIN0 + FIN_STRIDE * i
+            add_fin_forces(
+                u,
+                v,
+                r,
+                delta,
+                sin_d,
+                cos_d,
+                P[base : base + 3],
+                P[base + 3],
+                P[base + 4],
+                P[base + 5] * speed2,
+                P[base + 6],
+                out,
+            )
+
+
+@njit(cache=True, nogil=True)
+def pb4_rhs(
+    x: np.ndarray, delta: float, P: np.ndarray, S: np.ndarray, dx: np.ndarray, work: np.ndarray
+) -> None:
+    """dx/dt of eq. (44) solved with H^-1, kinematics (10) and the horizontal position. Writes ``dx``;
+    ``work`` is scratch space of at least ``WORK_SIZE`` floats."""
+    u, v, p, r, phi, psi = x[0], x[1], x[2], x[3], x[4], x[5]
+    tau = work[WORK_SIZE - 4 :]
+    hydro_forces(x, delta, P, S, tau, work)
+    m, xg, zg = P[MASS], P[X_G], P[Z_G]
+    # rigid-body Coriolis and centripetal terms, right-hand side of eq. (11)
+    tau[0] += m * (v * r + xg * r * r - zg * p * r)
+    tau[1] -= m * u * r
+    tau[2] += m * zg * u * r
+    tau[3] -= m * xg * u * r
+    for i in range(4):
+        acc = 0.0
+        for j in range(4):
+            acc += P[HINV + 4 * i + j] * tau[j]
+        dx[i] = acc
+    cphi = math.cos(phi)
+    dx[4] = p
+    dx[5] = r * cphi
+    dx[6] = u * math.cos(psi) - v * math.sin(psi) * cphi
+    dx[7] = u * math.sin(psi) + v * math.cos(psi) * cphi

@@ -1,0 +1,1 @@
+"""Force components shared by the vessel models: hull series, restoring, rudders/fins."""

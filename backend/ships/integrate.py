@@ -1,0 +1,185 @@
+"""Fixed-step RK4 integration of a vessel with its steering machine, compiled with numba.
+
+:func:`kernels` turns a vessel family's right-hand side ``rhs(x, delta, P, S, dx)`` into two compiled
+functions: ``run`` (one run) and ``run_batch`` (many parameter variants, same command). The integrated
+state is the vessel's state with the actual rudder angle appended; the steering machine (P&B section 6,
+van Amerongen) is
+
+    delta_dot = sat_{delta_dot_max}( gain * (sat_{delta_max}(delta_c) - delta) ),
+
+with ``P[0:3] = [delta_max, delta_dot_max, gain]``.
+
+Open-loop commands are evaluated at the RK4 stage times; the zig-zag law is a switch on heading checked
+at the start of every integration step (a discrete controller sampled at the step, 0.05 s by default).
+A run stops, with a status code, when the state becomes non-finite, the heel exceeds ``heel_limit``
+(capsize) or the speed falls below ``speed_limit``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from backend.ships.commands import ZIGZAG, command_value
+
+WORK_SIZE = 64  # scratch floats handed to every right-hand side: rhs(x, delta, P, S, dx, work)
+
+OK, NON_FINITE, CAPSIZE, SPEED_COLLAPSE = 0, 1, 2, 3
+STATUS_TEXT = {
+    OK: "ok",
+    NON_FINITE: "the state became non-finite (NaN or infinite)",
+    CAPSIZE: "capsized: the heel exceeded the model's validity limit",
+    SPEED_COLLAPSE: "the speed collapsed below the model's validity limit",
+}
+
+
+@dataclass(frozen=True)
+class Limits:
+    """When a run is declared diverged. Indices are -1 where the vessel has no such state."""
+
+    i_u: int
+    i_v: int
+    i_phi: int
+    i_psi: int
+    heel_limit: float  # rad
+    speed_limit: float  # m/s
+
+
+@dataclass(frozen=True)
+class Kernels:
+    run: Callable[..., Any]
+    run_batch: Callable[..., Any]
+
+
+_CACHE: dict[Callable[..., Any], Kernels] = {}
+
+
+def kernels(rhs: Callable[..., Any]) -> Kernels:
+    """Compiled ``run`` and ``run_batch`` for ``rhs`` (built and compiled once per process and rhs)."""
+    if rhs not in _CACHE:
+        _CACHE[rhs] = _build(rhs)
+    return _CACHE[rhs]
+
+
+def _build(rhs: Callable[..., Any]) -> Kernels:
+    @njit(nogil=True)
+    def deriv(
+        z: np.ndarray, dc: float, P: np.ndarray, S: np.ndarray, nx: int, dz: np.ndarray, work: np.ndarray
+    ) -> None:
+        rhs(z[:nx], z[nx], P, S, dz[:nx], work)
+        target = min(max(dc, -P[0]), P[0])
+        rate = P[2] * (target - z[nx])
+        dz[nx] = min(max(rate, -P[1]), P[1])
+
+    @njit(nogil=True)
+    def run(
+        z0: np.ndarray,
+        P: np.ndarray,
+        S: np.ndarray,
+        kind: int,
+        cpar: np.ndarray,
+        ts_t: np.ndarray,
+        ts_a: np.ndarray,
+        dt_out: float,
+        n_sub: int,
+        n_out: int,
+        lim: np.ndarray,
+        out: np.ndarray,
+    ) -> tuple[int, int, float]:
+        """Integrate; write samples ``out[j] = [z..., delta_c]``; return (n_valid, status, t_stop)."""
+        nz = z0.shape[0]
+        nx = nz - 1
+        i_u, i_v, i_phi, i_psi = int(lim[0]), int(lim[1]), int(lim[2]), int(lim[3])
+        heel_limit, speed_limit = lim[4], lim[5]
+        h = dt_out / n_sub
+        z = z0.copy()
+        k1 = np.empty(nz)
+        k2 = np.empty(nz)
+        k3 = np.empty(nz)
+        k4 = np.empty(nz)
+        tmp = np.empty(nz)
+        work = np.empty(WORK_SIZE)
+        zz_sign = cpar[2] if kind == ZIGZAG else 0.0
+        zz_start = cpar[3] if kind == ZIGZAG else 0.0
+        zz_ref = 0.0
+        zz_started = False
+        out[0, :nz] = z
+        if kind == ZIGZAG and zz_start <= 0.0:
+            zz_ref = z[i_psi]
+            zz_started = True
+        out[0, nz] = command_value(kind, cpar, ts_t, ts_a, 0.0, zz_sign)
+        for j in range(1, n_out):
+            for s in range(n_sub):
+                step = (j - 1) * n_sub + s
+                t = step * h
+                if kind == ZIGZAG and t >= zz_start:
+                    if not zz_started:
+                        zz_ref = z[i_psi]
+                        zz_started = True
+                    dpsi = z[i_psi] - zz_ref
+                    if zz_sign > 0.0 and dpsi <= -cpar[1]:
+                        zz_sign = -1.0
+                    elif zz_sign < 0.0 and dpsi >= cpar[1]:
+                        zz_sign = 1.0
+                dc1 = command_value(kind, cpar, ts_t, ts_a, t, zz_sign)
+                dc2 = command_value(kind, cpar, ts_t, ts_a, t + 0.5 * h, zz_sign)
+                dc4 = command_value(kind, cpar, ts_t, ts_a, t + h, zz_sign)
+                deriv(z, dc1, P, S, nx, k1, work)
+                for i in range(nz):
+                    tmp[i] = z[i] + 0.5 * h * k1[i]
+                deriv(tmp, dc2, P, S, nx, k2, work)
+                for i in range(nz):
+                    tmp[i] = z[i] + 0.5 * h * k2[i]
+                deriv(tmp, dc2, P, S, nx, k3, work)
+                for i in range(nz):
+                    tmp[i] = z[i] + h * k3[i]
+                deriv(tmp, dc4, P, S, nx, k4, work)
+                for i in range(nz):
+                    z[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+                t_next = (step + 1) * h
+                for i in range(nz):
+                    if not math.isfinite(z[i]):
+                        return j, 1, t_next
+                if i_phi >= 0 and abs(z[i_phi]) > heel_limit:
+                    return j, 2, t_next
+                if i_u >= 0:
+                    speed = z[i_u] * z[i_u]
+                    if i_v >= 0:
+                        speed += z[i_v] * z[i_v]
+                    if math.sqrt(speed) < speed_limit:
+                        return j, 3, t_next
+            out[j, :nz] = z
+            out[j, nz] = command_value(kind, cpar, ts_t, ts_a, j * dt_out, zz_sign)
+        return n_out, 0, (n_out - 1) * dt_out
+
+    @njit(nogil=True)
+    def run_batch(
+        Z0: np.ndarray,
+        PB: np.ndarray,
+        S: np.ndarray,
+        kind: int,
+        cpar: np.ndarray,
+        ts_t: np.ndarray,
+        ts_a: np.ndarray,
+        dt_out: float,
+        n_sub: int,
+        n_out: int,
+        lim: np.ndarray,
+        OUT: np.ndarray,
+        info: np.ndarray,
+    ) -> None:
+        """``run`` for each row of ``Z0``/``PB``; ``info[b] = [n_valid, status, t_stop]``."""
+        for b in range(PB.shape[0]):
+            n_valid, status, t_stop = run(
+                Z0[b], PB[b], S, kind, cpar, ts_t, ts_a, dt_out, n_sub, n_out, lim, OUT[b]
+            )
+            info[b, 0] = n_valid
+            info[b, 1] = status
+            info[b, 2] = t_stop
+
+    return Kernels(run=run, run_batch=run_batch)

@@ -1,0 +1,277 @@
+"""Running the models: one run (:func:`simulate`) or many parameter variants at once (:func:`simulate_batch`).
+
+Everything here is SI with radians. Each run resolves its own parameter values from the vessel's published
+table, so overrides never leak between runs.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from backend.ships import commands, integrate
+from backend.ships.params import Values
+from backend.ships.vessels import get_vessel
+from backend.ships.vessels.base import Built, Vessel
+
+MAX_STEP = 0.1  # s; RK4 step bound. Halving it changes the P&B tests by < 3e-5 of peak (docs/model.md)
+SERVO_STEPS = 2.0  # the step is also at most T_delta / 2, so a fast user-set servo stays stable
+SPEED_LIMIT_FRACTION = 0.05  # a run whose speed falls below 5 % of the approach speed has diverged
+
+SERIES = ("u", "v", "speed", "p", "r", "phi", "psi", "north", "east", "delta", "delta_c")
+
+
+class InputError(ValueError):
+    """A run setting is out of range; ``field`` names it (``duration``, ``sample_time``, ``speed``, ...)."""
+
+    def __init__(self, message: str, field: str) -> None:
+        super().__init__(message)
+        self.field = field
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A parameter variant: absolute ``overrides`` then multiplicative ``scales`` (see ``params.py``)."""
+
+    overrides: Mapping[str, float] = field(default_factory=dict)
+    scales: Mapping[str, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """A time history. ``series`` maps each name of :data:`SERIES` (that the vessel has) to SI/rad values:
+    u, v, speed (m/s), p, r (rad/s), phi, psi (rad, psi unwrapped), north, east (m), delta, delta_c (rad).
+    A diverged run holds the samples up to its last valid sample."""
+
+    vessel: str
+    time: np.ndarray
+    series: dict[str, np.ndarray]
+    status: str  # "ok" or "diverged"
+    message: str | None
+    diverged_at: float | None
+    values: Values  # the parameter values used
+
+
+@dataclass(frozen=True)
+class _Prepared:
+    vessel: Vessel
+    kind: int
+    cpar: np.ndarray
+    ts_t: np.ndarray
+    ts_a: np.ndarray
+    n_out: int
+    n_sub: int
+    sample_time: float
+
+
+def _check_positive(name: str, value: float) -> None:
+    if not isinstance(value, int | float) or not math.isfinite(value) or value <= 0.0:
+        raise InputError(f"{name} must be a finite number > 0, got {value!r}", name)
+
+
+def _prepare(
+    vessel: Vessel, command: commands.Command, duration: float, sample_time: float, max_step: float
+) -> _Prepared:
+    _check_positive("duration", duration)
+    _check_positive("sample_time", sample_time)
+    _check_positive("max_step", max_step)
+    n_out = math.floor(duration / sample_time + 1e-9) + 1
+    n_sub = max(1, math.ceil(sample_time / max_step - 1e-9))
+    kind, cpar, ts_t, ts_a = commands.encode(command)
+    return _Prepared(vessel, kind, cpar, ts_t, ts_a, n_out, n_sub, sample_time)
+
+
+def _refine(prep: _Prepared, servo_gain: float) -> _Prepared:
+    """More sub-steps if the servo (time constant 1 / ``servo_gain``) is faster than the step allows."""
+    h_servo = 1.0 / (SERVO_STEPS * servo_gain)
+    if prep.sample_time / prep.n_sub <= h_servo:
+        return prep
+    n_sub = math.ceil(prep.sample_time / h_servo - 1e-9)
+    return _Prepared(
+        prep.vessel, prep.kind, prep.cpar, prep.ts_t, prep.ts_a, prep.n_out, n_sub, prep.sample_time
+    )
+
+
+def _limits(vessel: Vessel, speed: float) -> np.ndarray:
+    ch = vessel.channels
+    return np.array(
+        [
+            ch.get("u", -1),
+            ch.get("v", -1),
+            ch.get("phi", -1),
+            ch.get("psi", -1),
+            math.radians(vessel.heel_limit_deg),
+            SPEED_LIMIT_FRACTION * speed,
+        ],
+        dtype=float,
+    )
+
+
+def _build(vessel: Vessel, variant: Variant, speed: float | None) -> tuple[Built, Values, float]:
+    values = vessel.table.resolve(variant.overrides, variant.scales)
+    approach = values["U_nom"] if speed is None else speed
+    _check_positive("speed", approach)
+    built = vessel.build(values, approach)
+    for name, value in (("delta_max", built.P[0]), ("delta_dot_max", built.P[1]), ("T_delta", built.P[2])):
+        if not math.isfinite(value) or value <= 0.0:
+            raise InputError(f"steering parameter {name} must be > 0", name)
+    return built, values, approach
+
+
+def _initial(vessel: Vessel, built: Built, initial_heel: float) -> np.ndarray:
+    """The integrated initial state: the vessel's state, heeled by ``initial_heel``, rudder at 0."""
+    z0 = np.append(built.x0, 0.0)
+    if initial_heel != 0.0:
+        if not math.isfinite(initial_heel) or abs(initial_heel) >= math.radians(vessel.heel_limit_deg):
+            raise InputError(f"initial_heel must be within +-{vessel.heel_limit_deg:g} deg", "initial_heel")
+        if "phi" not in vessel.channels:
+            raise InputError(f"{vessel.id} has no roll degree of freedom", "initial_heel")
+        z0[vessel.channels["phi"]] = initial_heel
+    return z0
+
+
+def _result(
+    prep: _Prepared, out: np.ndarray, n_valid: int, status: int, t_stop: float, values: Values
+) -> SimulationResult:
+    vessel = prep.vessel
+    nx = len(vessel.state_names)
+    out = out[:n_valid]
+    series = {name: out[:, idx].copy() for name, idx in vessel.channels.items()}
+    if "u" in series:
+        v = series.get("v", np.zeros_like(series["u"]))
+        series["speed"] = np.hypot(series["u"], v)
+    series["delta"] = out[:, nx].copy()
+    series["delta_c"] = out[:, nx + 1].copy()
+    time = np.arange(n_valid) * prep.sample_time
+    if status == integrate.OK:
+        return SimulationResult(vessel.id, time, series, "ok", None, None, values)
+    message = f"{integrate.STATUS_TEXT[status]} at t = {t_stop:.3f} s"
+    if status == integrate.CAPSIZE:
+        message += f" (|heel| > {vessel.heel_limit_deg:g} deg)"
+    return SimulationResult(vessel.id, time, series, "diverged", message, t_stop, values)
+
+
+def simulate(
+    vessel: str | Vessel,
+    command: commands.Command,
+    *,
+    duration: float = 150.0,
+    sample_time: float = 0.1,
+    speed: float | None = None,
+    overrides: Mapping[str, float] | None = None,
+    scales: Mapping[str, float] | None = None,
+    max_step: float = MAX_STEP,
+    initial_heel: float = 0.0,
+) -> SimulationResult:
+    """One run from straight running at ``speed`` (m/s; None: the vessel's nominal speed), optionally
+    released from an ``initial_heel`` (rad) for a roll decay test.
+
+    The RK4 step is ``sample_time / ceil(sample_time / max_step)``, so samples fall on steps.
+    """
+    v = get_vessel(vessel) if isinstance(vessel, str) else vessel
+    prep = _prepare(v, command, duration, sample_time, max_step)
+    built, values, approach = _build(v, Variant(overrides or {}, scales or {}), speed)
+    prep = _refine(prep, built.P[2])
+    z0 = _initial(v, built, initial_heel)
+    out = np.empty((prep.n_out, z0.size + 1))
+    kern = integrate.kernels(v.rhs)
+    n_valid, status, t_stop = kern.run(
+        z0,
+        built.P,
+        built.S,
+        prep.kind,
+        prep.cpar,
+        prep.ts_t,
+        prep.ts_a,
+        prep.sample_time,
+        prep.n_sub,
+        prep.n_out,
+        _limits(v, approach),
+        out,
+    )
+    return _result(prep, out, n_valid, status, t_stop, values)
+
+
+_POOL = ThreadPoolExecutor(max_workers=os.cpu_count() or 1, thread_name_prefix="rudderlab-batch")
+
+
+def simulate_batch(
+    vessel: str | Vessel,
+    command: commands.Command,
+    variants: Sequence[Variant],
+    *,
+    duration: float = 150.0,
+    sample_time: float = 0.1,
+    speed: float | None = None,
+    max_step: float = MAX_STEP,
+    workers: int | None = None,
+    initial_heel: float = 0.0,
+) -> list[SimulationResult]:
+    """Many parameter variants of one vessel under one command, in one compiled loop per worker thread.
+
+    Results equal :func:`simulate` of each variant to round-off (the same kernel does the stepping).
+    """
+    v = get_vessel(vessel) if isinstance(vessel, str) else vessel
+    prep = _prepare(v, command, duration, sample_time, max_step)
+    if not variants:
+        return []
+    builds = [_build(v, var, speed) for var in variants]
+    approach = builds[0][2]
+    prep = _refine(prep, max(b.P[2] for b, _, _ in builds))
+    structure = builds[0][0].S
+    for b, _, _ in builds:
+        if b.S.shape != structure.shape or not np.array_equal(b.S, structure):
+            raise ValueError("variants of one vessel must share the term structure")
+    Z0 = np.stack([_initial(v, b, initial_heel) for b, _, _ in builds])
+    PB = np.stack([b.P for b, _, _ in builds])
+    OUT = np.empty((len(builds), prep.n_out, Z0.shape[1] + 1))
+    info = np.zeros((len(builds), 3))
+    lim = _limits(v, approach)
+    kern = integrate.kernels(v.rhs)
+    n_workers = max(1, min(workers or (os.cpu_count() or 1), len(builds)))
+    chunks = np.array_split(np.arange(len(builds)), n_workers)
+
+    def work(idx: np.ndarray) -> None:
+        lo, hi = int(idx[0]), int(idx[-1]) + 1
+        kern.run_batch(
+            Z0[lo:hi],
+            PB[lo:hi],
+            structure,
+            prep.kind,
+            prep.cpar,
+            prep.ts_t,
+            prep.ts_a,
+            prep.sample_time,
+            prep.n_sub,
+            prep.n_out,
+            lim,
+            OUT[lo:hi],
+            info[lo:hi],
+        )
+
+    if n_workers == 1:
+        work(chunks[0])
+    else:
+        list(_POOL.map(work, [c for c in chunks if c.size]))
+    return [
+        _result(prep, OUT[i], int(info[i, 0]), int(info[i, 1]), float(info[i, 2]), builds[i][1])
+        for i in range(len(builds))
+    ]
+
+
+def warm_up() -> float:
+    """Compile the kernels of every vessel family (numba compiles on first call); returns seconds."""
+    import time
+
+    from backend.ships.vessels import VESSELS
+
+    t0 = time.perf_counter()
+    for vessel in VESSELS.values():
+        simulate(vessel, commands.Step(0.01), duration=1.0)
+        simulate_batch(vessel, commands.Step(0.01), [Variant(), Variant()], duration=1.0, workers=1)
+    return time.perf_counter() - t0

@@ -1,0 +1,78 @@
+"""``python -m benchmarks``: compute time of the physics core on this machine.
+
+For each ship: the first run after start-up (which pays numba's compilation), the median of the 150 s
+P&B test-1 run at 0.1 s samples, and a batch of 256 parameter variants (total and per run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import statistics
+import time
+
+import numpy as np
+
+
+def _median_ms(fn, repeat: int) -> float:  # type: ignore[no-untyped-def]
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return 1e3 * statistics.median(times)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--repeat", type=int, default=50)
+    parser.add_argument("--batch-repeat", type=int, default=7)
+    parser.add_argument("--json", help="also write the results to this file")
+    args = parser.parse_args()
+
+    t0 = time.perf_counter()
+    from backend.ships import commands, simulate
+    from backend.ships.vessels import VESSELS
+
+    step = commands.Step(math.radians(10))
+    first = time.perf_counter()
+    simulate.simulate("naval_vessel", step)
+    first_run_s = time.perf_counter() - first
+    import_s = first - t0
+    warm_s = simulate.warm_up()
+
+    results: dict[str, object] = {
+        "machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.processor() or 'cpu'}",
+        "python": platform.python_version(),
+        "import_s": round(import_s, 3),
+        "first_run_after_start_s": round(first_run_s, 3),
+        "warm_up_rest_s": round(warm_s, 3),
+        "ships": {},
+    }
+    rng = np.random.default_rng(1)
+    for vessel_id, vessel in VESSELS.items():
+        single = _median_ms(lambda vid=vessel_id: simulate.simulate(vid, step), args.repeat)
+        names = [p.name for p in vessel.table if p.group == "hydrodynamic"]
+        variants = [
+            simulate.Variant(scales={names[i % len(names)]: float(1 + 0.5 * rng.uniform(-1, 1))})
+            for i in range(256)
+        ]
+        batch = _median_ms(
+            lambda vid=vessel_id, v=variants: simulate.simulate_batch(vid, step, v), args.batch_repeat
+        )
+        results["ships"][vessel_id] = {  # type: ignore[index]
+            "single_run_median_ms": round(single, 3),
+            "batch256_total_ms": round(batch, 1),
+            "batch256_per_run_ms": round(batch / 256, 3),
+        }
+    print(json.dumps(results, indent=2))
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(results, fh, indent=2)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,73 @@
+"""Start the whole dashboard: the REST backend and, once it answers, the viser frontend.
+
+Prints the URLs; Ctrl-C stops both. Used by ``make run``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import os
+import signal
+import subprocess
+import sys
+import time
+import urllib.request
+
+
+def wait_for(url: str, timeout: float) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            with urllib.request.urlopen(url, timeout=1.0) as resp:
+                if resp.status == 200:
+                    return True
+        except OSError:
+            time.sleep(0.2)
+    return False
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--host", default="127.0.0.1")
+    parser.add_argument("--api-port", type=int, default=8000)
+    parser.add_argument("--ui-port", type=int, default=8080)
+    args = parser.parse_args()
+    api = f"http://{args.host}:{args.api_port}"
+    procs: list[subprocess.Popen[bytes]] = []
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    try:
+        procs.append(
+            subprocess.Popen(
+                [sys.executable, "-m", "backend", "--host", args.host, "--port", str(args.api_port)], env=env
+            )
+        )
+        if not wait_for(f"{api}/api/v1/health", 60.0):
+            print("the backend did not answer within 60 s", file=sys.stderr)
+            return 1
+        print(f"\n  RudderLab REST API : {api}/api/v1   (OpenAPI docs: {api}/docs)")
+        if importlib.util.find_spec("frontend.__main__") is not None:
+            ui_cmd = [sys.executable, "-m", "frontend", "--api", api, "--port", str(args.ui_port)]
+            procs.append(subprocess.Popen(ui_cmd, env=env))
+            print(f"  RudderLab dashboard: http://{args.host}:{args.ui_port}\n")
+        else:
+            print("  (the dashboard is not built yet: frontend/__main__.py is missing)\n")
+        print("Ctrl-C stops everything.")
+        while all(p.poll() is None for p in procs):
+            time.sleep(0.5)
+        return 1
+    except KeyboardInterrupt:
+        return 0
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+        for p in procs:
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,42 @@
+"""Vessel listings and details."""
+
+from __future__ import annotations
+
+from pydantic import Field
+
+from shared_models.common import Schema, unit
+
+
+class VesselSummary(Schema):
+    id: str = Field(description="Vessel id used in every request.")
+    name: str
+    description: str
+    length_m: float = Field(description="Length between perpendiculars.", json_schema_extra=unit("m"))
+    nominal_speed_m_s: float = Field(
+        description="Nominal (default approach) speed.", json_schema_extra=unit("m/s")
+    )
+    dof: int = Field(description="Degrees of freedom of the model (4: surge, sway, roll, yaw).")
+    source: str = Field(description="Where the model comes from.")
+
+
+class ParameterInfo(Schema):
+    name: str = Field(description="ASCII name used in overrides, e.g. 'N_|u|r'.")
+    symbol: str = Field(description="The symbol as in the source, e.g. 'N_{|u|r}'.")
+    value: float = Field(description="Published value in `unit`.")
+    unit: str = Field(description="Unit of `value` ('1' for non-dimensional).")
+    description: str = Field(description="What it is and how the source prints it.")
+    source: str = Field(description="Table and column or row of the source.")
+    group: str = Field(description="particulars, hydrodynamic, added_mass, rudder, resistance or steering.")
+    derived: bool = Field(description="True if recomputed from other parameters unless overridden.")
+
+
+class SteeringInfo(Schema):
+    max_angle_deg: float = Field(json_schema_extra=unit("deg"))
+    max_rate_deg_s: float = Field(json_schema_extra=unit("deg/s"))
+    time_constant_s: float = Field(json_schema_extra=unit("s"))
+
+
+class VesselDetail(VesselSummary):
+    parameters: list[ParameterInfo]
+    steering: SteeringInfo
+    references: list[str]
