@@ -1,29 +1,57 @@
-"""The FastAPI application: routers under /api/v1, errors as {"detail", "errors"}."""
+"""The FastAPI application: routers under /api/v1, errors as {"detail", "errors"}, CORS, warm-up."""
 
 from __future__ import annotations
 
-from fastapi import FastAPI, HTTPException, Request
-from fastapi.responses import JSONResponse
+import os
+import threading
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI
+from fastapi.middleware.cors import CORSMiddleware
 
 from backend import __version__
-from backend.api.routes import health, vessels
+from backend.api import errors
+from backend.api.routes import health, simulations, vessels
+from backend.ships import simulate
 
 API_PREFIX = "/api/v1"
+DEFAULT_ORIGINS = "http://127.0.0.1:8080,http://localhost:8080"  # the dashboard's origin
 
 
-def create_app() -> FastAPI:
+@asynccontextmanager
+async def lifespan(_: FastAPI) -> AsyncIterator[None]:
+    # numba compiles the kernels on first use (~5 s); do it now, off the event loop, so /health answers
+    # at once and the first user request does not pay for it.
+    threading.Thread(target=simulate.warm_up, name="rudderlab-warm-up", daemon=True).start()
+    yield
+
+
+def create_app(cors_origins: str | None = None) -> FastAPI:
     app = FastAPI(
         title="RudderLab",
         version=__version__,
-        description="Ship manoeuvring simulations and linearised models (Perez & Blanke, Fossen ch. 7).",
+        description=(
+            "Ship manoeuvring simulations and linearised models (Perez & Blanke; Fossen ch. 7). Angles in "
+            "degrees, everything else SI, the unit in each field name. Rudder: positive turns to port."
+        ),
+        lifespan=lifespan,
     )
-    for module in (health, vessels):
+    origins = (
+        cors_origins
+        if cors_origins is not None
+        else os.environ.get("RUDDERLAB_CORS_ORIGINS", DEFAULT_ORIGINS)
+    )
+    app.add_middleware(
+        CORSMiddleware,
+        allow_origins=[o.strip() for o in origins.split(",") if o.strip()],
+        allow_methods=["GET", "POST"],
+        allow_headers=["*"],
+    )
+    app.add_middleware(errors.BodySizeLimit)
+    errors.install(app)
+    for module in (health, vessels, simulations):
         app.include_router(module.router, prefix=API_PREFIX)
-
-    @app.exception_handler(HTTPException)
-    async def http_error(_: Request, exc: HTTPException) -> JSONResponse:
-        return JSONResponse(status_code=exc.status_code, content={"detail": str(exc.detail), "errors": []})
-
     return app
 
 

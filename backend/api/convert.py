@@ -2,8 +2,29 @@
 
 from __future__ import annotations
 
+import math
+import time
+
+import numpy as np
+
+from backend.api import errors
+from backend.ships import commands, simulate
+from backend.ships.params import ParameterError
+from backend.ships.vessels import UnknownVesselError, get_vessel
 from backend.ships.vessels.base import Vessel
 from shared_models import ParameterInfo, SteeringInfo, VesselDetail, VesselSummary
+from shared_models.simulation import (
+    ChirpCommand,
+    Series,
+    SimulationRequest,
+    SimulationResponse,
+    SineCommand,
+    StepCommand,
+    Summary,
+    ZigZagCommand,
+)
+
+_DEG = 180.0 / math.pi
 
 
 def vessel_summary(v: Vessel) -> VesselSummary:
@@ -39,3 +60,155 @@ def vessel_detail(v: Vessel) -> VesselDetail:
         steering=SteeringInfo(max_angle_deg=max_angle, max_rate_deg_s=max_rate, time_constant_s=tau),
         references=list(v.references),
     )
+
+
+# --- simulations -------------------------------------------------------------------------------------
+
+_COMMAND_FIELDS = {  # physics field -> API field, per command kind
+    "angle": "angle_deg",
+    "start": "start_s",
+    "amplitude": "amplitude_deg",
+    "period": "period_s",
+    "bias": "bias_deg",
+    "amplitude + bias": "amplitude_deg",
+    "period_start": "period_start_s",
+    "period_end": "period_end_s",
+    "sweep": "start_s",
+    "heading": "heading_deg",
+    "time": "time_s",
+}
+_STEERING_PARAMETERS = {
+    "max_angle_deg": "delta_max",
+    "max_rate_deg_s": "delta_dot_max",
+    "time_constant_s": "T_delta",
+}
+_SERIES = {  # API series name -> (physics series, factor)
+    "surge_m_s": ("u", 1.0),
+    "sway_m_s": ("v", 1.0),
+    "speed_m_s": ("speed", 1.0),
+    "roll_rate_deg_s": ("p", _DEG),
+    "yaw_rate_deg_s": ("r", _DEG),
+    "heel_deg": ("phi", _DEG),
+    "heading_deg": ("psi", _DEG),
+    "north_m": ("north", 1.0),
+    "east_m": ("east", 1.0),
+    "rudder_deg": ("delta", _DEG),
+    "rudder_command_deg": ("delta_c", _DEG),
+}
+
+
+def command(req: SimulationRequest) -> commands.Command:
+    """The physics command (radians) for the request's rudder command."""
+    r = req.rudder
+    rad = math.radians
+    try:
+        if isinstance(r, StepCommand):
+            return commands.Step(rad(r.angle_deg), r.start_s)
+        if isinstance(r, SineCommand):
+            return commands.Sine(rad(r.amplitude_deg), r.period_s, rad(r.bias_deg), r.start_s)
+        if isinstance(r, ChirpCommand):
+            sweep = req.duration_s - r.start_s
+            if sweep <= 0:
+                raise errors.field_error(
+                    422, "rudder.start_s", "the chirp must start before the end of the run"
+                )
+            return commands.Chirp(rad(r.amplitude_deg), r.period_start_s, r.period_end_s, sweep, r.start_s)
+        if isinstance(r, ZigZagCommand):
+            return commands.ZigZag(rad(r.angle_deg), rad(r.heading_deg), r.first == "port", r.start_s)
+        return commands.TimeSeries(tuple(r.time_s), tuple(rad(a) for a in r.angle_deg))
+    except commands.CommandError as err:
+        raise errors.field_error(
+            422, f"rudder.{_COMMAND_FIELDS.get(err.field, err.field)}", str(err)
+        ) from None
+
+
+def overrides(req: SimulationRequest) -> dict[str, float]:
+    """Absolute parameter overrides, with the ``steering`` block mapped onto the steering parameters."""
+    out = dict(req.parameters)
+    if req.steering is not None:
+        for api_name, param in _STEERING_PARAMETERS.items():
+            value = getattr(req.steering, api_name)
+            if value is None:
+                continue
+            if param in out:
+                raise errors.field_error(
+                    422, f"steering.{api_name}", f"also given as parameters[{param!r}]; give it once"
+                )
+            out[param] = value
+    return out
+
+
+def run_simulation(req: SimulationRequest) -> SimulationResponse:
+    """Validate against the vessel, run the physics, convert the result. Raises :class:`errors.ApiError`."""
+    vessel = vessel_for(req.vessel)
+    if req.model == "linear":
+        raise errors.field_error(422, "model", "the linear model is not available yet; use 'nonlinear'")
+    t0 = time.perf_counter()
+    try:
+        result = simulate.simulate(
+            vessel,
+            command(req),
+            duration=req.duration_s,
+            sample_time=req.sample_time_s,
+            speed=req.initial_speed_m_s,
+            overrides=overrides(req),
+            scales=req.parameter_scale,
+            initial_heel=math.radians(req.initial_heel_deg),
+        )
+    except ParameterError as err:
+        where = "parameter_scale" if "parameter_scale" in str(err) else "parameters"
+        raise errors.ApiError(
+            422, str(err), [{"field": f"{where}.{err.field}", "message": str(err)}]
+        ) from None
+    except simulate.InputError as err:
+        field = {
+            "duration": "duration_s",
+            "sample_time": "sample_time_s",
+            "speed": "initial_speed_m_s",
+            "initial_heel": "initial_heel_deg",
+        }.get(err.field, f"parameters.{err.field}")
+        raise errors.field_error(422, field, str(err)) from None
+    compute_ms = 1e3 * (time.perf_counter() - t0)
+    return simulation_response(req, result, compute_ms)
+
+
+def vessel_for(vessel_id: str) -> Vessel:
+    try:
+        return get_vessel(vessel_id)
+    except UnknownVesselError as err:
+        raise errors.field_error(404, "vessel", str(err)) from None
+
+
+def simulation_response(
+    req: SimulationRequest, result: simulate.SimulationResult, compute_ms: float
+) -> SimulationResponse:
+    series: dict[str, list[float]] = {}
+    for api_name, (name, factor) in _SERIES.items():
+        if name in result.series:
+            series[api_name] = (result.series[name] * factor).tolist()
+    s = result.series
+    summary = Summary(
+        max_abs_heel_deg=float(np.max(np.abs(s["phi"]))) * _DEG if "phi" in s and s["phi"].size else None,
+        final_heading_deg=float(s["psi"][-1]) * _DEG if "psi" in s and s["psi"].size else None,
+        final_yaw_rate_deg_s=float(s["r"][-1]) * _DEG if "r" in s and s["r"].size else None,
+        min_speed_m_s=float(np.min(s["speed"])) if "speed" in s and s["speed"].size else None,
+    )
+    return SimulationResponse(
+        vessel=result.vessel,
+        model=req.model,
+        status="ok" if result.status == "ok" else "diverged",
+        message=result.message,
+        diverged_at_s=result.diverged_at,
+        time_s=result.time.tolist(),
+        series=Series(**series),
+        summary=summary,
+        compute_ms=compute_ms,
+    )
+
+
+def series_table(resp: SimulationResponse) -> dict[str, list[float]]:
+    """``time_s`` and every present series, in the response's order (for CSV and .mat exports)."""
+    table = {"time_s": resp.time_s}
+    for name, values in resp.series.model_dump(exclude_none=True).items():
+        table[name] = values
+    return table

@@ -1,0 +1,200 @@
+"""Simulation requests and responses: rudder commands as a tagged union on ``kind``."""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from shared_models.common import Schema, unit
+
+MAX_SAMPLES = 200_000
+MAX_DURATION_S = 7200.0
+MIN_SAMPLE_TIME_S = 0.01
+MAX_BATCH_RUNS = 1000
+MAX_SERIES_POINTS = 100_000
+
+Angle = Annotated[float, Field(ge=-90.0, le=90.0, allow_inf_nan=False, json_schema_extra=unit("deg"))]
+StartTime = Annotated[
+    float,
+    Field(
+        ge=0.0,
+        le=MAX_DURATION_S,
+        allow_inf_nan=False,
+        description="When the command starts (s).",
+        json_schema_extra=unit("s"),
+    ),
+]
+
+
+class StepCommand(Schema):
+    """delta_c = angle_deg from start_s on (0 before). Positive: towards port."""
+
+    kind: Literal["step"] = "step"
+    angle_deg: Angle = Field(description="Rudder command, > 0 turns to port.")
+    start_s: StartTime = 0.0
+
+
+class SineCommand(Schema):
+    """delta_c = bias_deg + amplitude_deg sin(2 pi (t - start_s) / period_s) from start_s on."""
+
+    kind: Literal["sine"] = "sine"
+    amplitude_deg: Angle
+    period_s: float = Field(gt=0.0, le=1e4, allow_inf_nan=False, json_schema_extra=unit("s"))
+    bias_deg: Angle = 0.0
+    start_s: StartTime = 0.0
+
+    @model_validator(mode="after")
+    def _within_limits(self) -> SineCommand:
+        if abs(self.amplitude_deg) + abs(self.bias_deg) > 90.0:
+            raise ValueError("|amplitude_deg| + |bias_deg| must be at most 90 deg")
+        return self
+
+
+class ChirpCommand(Schema):
+    """amplitude_deg sin(phase), the period varying linearly from period_start_s to period_end_s between
+    start_s and the end of the run; the phase is the integral of 2 pi / period (P&B test 2)."""
+
+    kind: Literal["chirp"] = "chirp"
+    amplitude_deg: Angle
+    period_start_s: float = Field(gt=0.0, le=1e4, allow_inf_nan=False, json_schema_extra=unit("s"))
+    period_end_s: float = Field(gt=0.0, le=1e4, allow_inf_nan=False, json_schema_extra=unit("s"))
+    start_s: StartTime = 0.0
+
+
+class ZigZagCommand(Schema):
+    """Closed loop on heading: +-angle_deg, reversed when the heading change reaches +-heading_deg."""
+
+    kind: Literal["zigzag"] = "zigzag"
+    angle_deg: float = Field(gt=0.0, le=90.0, allow_inf_nan=False, json_schema_extra=unit("deg"))
+    heading_deg: float = Field(gt=0.0, lt=180.0, allow_inf_nan=False, json_schema_extra=unit("deg"))
+    first: Literal["port", "starboard"] = "port"
+    start_s: StartTime = 0.0
+
+
+class TimeSeriesCommand(Schema):
+    """Piecewise-linear command through (time_s[i], angle_deg[i]), held before the first and after the
+    last point. time_s strictly increasing."""
+
+    kind: Literal["timeseries"] = "timeseries"
+    time_s: list[Annotated[float, Field(allow_inf_nan=False)]] = Field(
+        min_length=1, max_length=MAX_SERIES_POINTS, json_schema_extra=unit("s")
+    )
+    angle_deg: list[Angle] = Field(min_length=1, max_length=MAX_SERIES_POINTS)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> TimeSeriesCommand:
+        if len(self.time_s) != len(self.angle_deg):
+            raise ValueError(
+                f"time_s and angle_deg must have the same length, got {len(self.time_s)} and "
+                f"{len(self.angle_deg)}"
+            )
+        if any(b <= a for a, b in zip(self.time_s, self.time_s[1:], strict=False)):
+            raise ValueError("time_s must be strictly increasing")
+        return self
+
+
+RudderCommand = Annotated[
+    StepCommand | SineCommand | ChirpCommand | ZigZagCommand | TimeSeriesCommand, Field(discriminator="kind")
+]
+
+
+class SteeringOverride(Schema):
+    """Steering machine settings for this run (each optional: the vessel's value otherwise)."""
+
+    max_angle_deg: float | None = Field(
+        None, gt=0.0, le=90.0, allow_inf_nan=False, json_schema_extra=unit("deg")
+    )
+    max_rate_deg_s: float | None = Field(
+        None, gt=0.0, le=1000.0, allow_inf_nan=False, json_schema_extra=unit("deg/s")
+    )
+    time_constant_s: float | None = Field(
+        None, gt=0.0, le=100.0, allow_inf_nan=False, json_schema_extra=unit("s")
+    )
+
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+
+
+class SimulationRequest(Schema):
+    vessel: str = Field(description="Vessel id, see GET /api/v1/vessels.")
+    duration_s: float = Field(
+        150.0, gt=0.0, le=MAX_DURATION_S, allow_inf_nan=False, json_schema_extra=unit("s")
+    )
+    sample_time_s: float = Field(
+        0.1, ge=MIN_SAMPLE_TIME_S, le=MAX_DURATION_S, allow_inf_nan=False, json_schema_extra=unit("s")
+    )
+    initial_speed_m_s: float | None = Field(
+        None,
+        gt=0.0,
+        le=50.0,
+        allow_inf_nan=False,
+        description="null: the vessel's nominal speed.",
+        json_schema_extra=unit("m/s"),
+    )
+    initial_heel_deg: float = Field(
+        0.0,
+        ge=-45.0,
+        le=45.0,
+        allow_inf_nan=False,
+        description="Released from this heel (roll decay).",
+        json_schema_extra=unit("deg"),
+    )
+    rudder: RudderCommand
+    steering: SteeringOverride | None = None
+    parameters: dict[str, Finite] = Field(default_factory=dict, description="Absolute values, in each unit.")
+    parameter_scale: dict[str, Finite] = Field(default_factory=dict, description="Multipliers.")
+    model: Literal["nonlinear", "linear"] = "nonlinear"
+
+    @model_validator(mode="after")
+    def _sample_count(self) -> SimulationRequest:
+        samples = math.floor(self.duration_s / self.sample_time_s + 1e-9) + 1
+        if samples > MAX_SAMPLES:
+            raise ValueError(
+                f"duration_s / sample_time_s gives {samples} samples; at most {MAX_SAMPLES} are allowed"
+            )
+        return self
+
+
+class Series(Schema):
+    """The time histories, one value per sample (absent for a channel the vessel does not have)."""
+
+    surge_m_s: list[float] | None = None
+    sway_m_s: list[float] | None = None
+    speed_m_s: list[float] | None = None
+    roll_rate_deg_s: list[float] | None = None
+    yaw_rate_deg_s: list[float] | None = None
+    heel_deg: list[float] | None = None
+    heading_deg: list[float] | None = None
+    north_m: list[float] | None = None
+    east_m: list[float] | None = None
+    rudder_deg: list[float]
+    rudder_command_deg: list[float]
+
+
+class Summary(Schema):
+    max_abs_heel_deg: float | None = None
+    final_heading_deg: float | None = None
+    final_yaw_rate_deg_s: float | None = None
+    min_speed_m_s: float | None = None
+
+
+class SimulationResponse(Schema):
+    vessel: str
+    model: Literal["nonlinear", "linear"]
+    status: Literal["ok", "diverged"]
+    message: str | None = None
+    diverged_at_s: float | None = None
+    time_s: list[float]
+    series: Series
+    summary: Summary
+    compute_ms: float
+
+
+class BatchRequest(Schema):
+    runs: list[SimulationRequest] = Field(min_length=1, max_length=MAX_BATCH_RUNS)
+
+
+class BatchResponse(Schema):
+    results: list[SimulationResponse]
