@@ -45,7 +45,8 @@ def test_unknown_parameter_is_422_listing_valid_ones(client: httpx.Client) -> No
             "finite",
         ),
         (
-            '{"vessel": "naval_vessel", "initial_speed_m_s": NaN, "rudder": {"kind": "step", "angle_deg": 1}}',
+            '{"vessel": "naval_vessel", "initial_speed_m_s": NaN, '
+            '"rudder": {"kind": "step", "angle_deg": 1}}',
             "initial_speed_m_s",
             "finite",
         ),
