@@ -275,3 +275,45 @@ def warm_up() -> float:
         simulate(vessel, commands.Step(0.01), duration=1.0)
         simulate_batch(vessel, commands.Step(0.01), [Variant(), Variant()], duration=1.0, workers=1)
     return time.perf_counter() - t0
+
+
+@dataclass(frozen=True)
+class Derivative:
+    """The model's right-hand side at one state: ``derivative`` maps state names to their time
+    derivatives (SI, rad); ``forces`` holds X, Y (N), K, N (N m) acting on the hull, without the rigid-body
+    Coriolis terms (None for a vessel that does not expose them)."""
+
+    derivative: dict[str, float]
+    forces: tuple[float, float, float, float] | None
+
+
+def evaluate(
+    vessel: str | Vessel,
+    state: Mapping[str, float],
+    delta: float,
+    *,
+    approach_speed: float | None = None,
+    overrides: Mapping[str, float] | None = None,
+    scales: Mapping[str, float] | None = None,
+) -> Derivative:
+    """dx/dt at ``state`` (names of ``vessel.state_names``; missing ones are 0) with the actual rudder
+    angle ``delta`` (rad, no steering machine) and the thrust of straight running at ``approach_speed``."""
+    v = get_vessel(vessel) if isinstance(vessel, str) else vessel
+    built, _, _ = _build(v, Variant(overrides or {}, scales or {}), approach_speed)
+    for name, value in state.items():
+        if name not in v.state_names:
+            raise InputError(f"unknown state {name!r}; states: {', '.join(v.state_names)}", name)
+        if not math.isfinite(value):
+            raise InputError(f"state {name!r} must be finite", name)
+    if not math.isfinite(delta):
+        raise InputError("the rudder angle must be finite", "delta")
+    x = np.array([float(state.get(n, 0.0)) for n in v.state_names])
+    dx = np.zeros_like(x)
+    work = np.zeros(integrate.WORK_SIZE)
+    v.rhs(x, delta, built.P, built.S, dx, work)
+    forces = None
+    if v.forces is not None:
+        out = np.zeros(4)
+        v.forces(x, delta, built.P, built.S, out, work)
+        forces = (float(out[0]), float(out[1]), float(out[2]), float(out[3]))
+    return Derivative({n: float(d) for n, d in zip(v.state_names, dx, strict=True)}, forces)

@@ -42,6 +42,9 @@ class Vessel:
     rhs: Callable[..., Any]
     channels: Mapping[str, int]
     state_names: tuple[str, ...]
+    forces: Callable[..., Any] | None = (
+        None  # forces(x, delta, P, S, out4, work): X, Y, K, N without Coriolis
+    )
     heel_limit_deg: float = 60.0
     notes: tuple[str, ...] = field(default_factory=tuple)
 

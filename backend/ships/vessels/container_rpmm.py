@@ -303,6 +303,7 @@ VESSEL = Vessel(
     table=TABLE,
     build=build,
     rhs=dynamics.pb4_rhs,
+    forces=dynamics.hydro_forces,
     channels={name: i for i, name in enumerate(dynamics.STATE_NAMES)},
     state_names=dynamics.STATE_NAMES,
 )
