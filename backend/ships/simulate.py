@@ -147,7 +147,7 @@ def _result(
         series["speed"] = np.hypot(series["u"], v)
     series["delta"] = out[:, nx].copy()
     series["delta_c"] = out[:, nx + 1].copy()
-    time = np.arange(n_valid) * prep.sample_time
+    time = np.round(np.arange(n_valid) * prep.sample_time, 9)  # 0.3, not 0.30000000000000004
     if status == integrate.OK:
         return SimulationResult(vessel.id, time, series, "ok", None, None, values)
     message = f"{integrate.STATUS_TEXT[status]} at t = {t_stop:.3f} s"
