@@ -156,10 +156,7 @@ def run_simulation(req: SimulationRequest) -> SimulationResponse:
             initial_heel=math.radians(req.initial_heel_deg),
         )
     except ParameterError as err:
-        where = "parameter_scale" if "parameter_scale" in str(err) else "parameters"
-        raise errors.ApiError(
-            422, str(err), [{"field": f"{where}.{err.field}", "message": str(err)}]
-        ) from None
+        raise parameter_error(err) from None
     except simulate.InputError as err:
         field = {
             "duration": "duration_s",
@@ -170,6 +167,12 @@ def run_simulation(req: SimulationRequest) -> SimulationResponse:
         raise errors.field_error(422, field, str(err)) from None
     compute_ms = 1e3 * (time.perf_counter() - t0)
     return simulation_response(req, result, compute_ms)
+
+
+def parameter_error(err: ParameterError) -> errors.ApiError:
+    """422 naming ``parameters.<name>`` or ``parameter_scale.<name>`` and listing the valid names."""
+    where = "parameter_scale" if "parameter_scale" in str(err) else "parameters"
+    return errors.ApiError(422, str(err), [{"field": f"{where}.{err.field}", "message": str(err)}])
 
 
 def vessel_for(vessel_id: str) -> Vessel:

@@ -42,10 +42,7 @@ def evaluate_dynamics(request: DynamicsRequest) -> DynamicsResponse:
             scales=request.parameter_scale,
         )
     except ParameterError as err:
-        where = "parameter_scale" if "parameter_scale" in str(err) else "parameters"
-        raise errors.ApiError(
-            422, str(err), [{"field": f"{where}.{err.field}", "message": str(err)}]
-        ) from None
+        raise convert.parameter_error(err) from None
     except simulate.InputError as err:
         raise errors.field_error(422, err.field, str(err)) from None
     d = out.derivative
