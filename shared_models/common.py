@@ -8,9 +8,9 @@ from pydantic import BaseModel, ConfigDict, Field
 
 
 class Schema(BaseModel):
-    """Base of every body: frozen, unknown fields rejected."""
+    """Base of every body: frozen, unknown fields rejected, no type coercion (a bool is not a number)."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", strict=True)  # strict: no true -> 1.0
 
 
 def unit(u: str) -> dict[str, Any]:

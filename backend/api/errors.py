@@ -54,7 +54,22 @@ def install(app: FastAPI) -> None:
 
     @app.exception_handler(StarletteHTTPException)
     async def http_error(_: Request, exc: StarletteHTTPException) -> JSONResponse:
-        return JSONResponse(status_code=exc.status_code, content={"detail": str(exc.detail), "errors": []})
+        if exc.status_code == 400 and "parsing the body" in str(exc.detail):
+            # FastAPI's 400 for a body it cannot decode (not UTF-8): the same 422 as any malformed JSON
+            message = "the body is not valid JSON (UTF-8 text expected)"
+            return JSONResponse(
+                status_code=422,
+                content={
+                    "detail": f"invalid request: body: {message}",
+                    "errors": [{"field": "body", "message": message}],
+                },
+            )
+        # keep the exception's headers: a 405 must say which methods are allowed (RFC 9110)
+        return JSONResponse(
+            status_code=exc.status_code,
+            content={"detail": str(exc.detail), "errors": []},
+            headers=getattr(exc, "headers", None),
+        )
 
     @app.exception_handler(Exception)
     async def unexpected(_: Request, exc: Exception) -> JSONResponse:  # pragma: no cover - a bug guard

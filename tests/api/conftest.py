@@ -36,10 +36,14 @@ def api_url() -> Iterator[str]:
                 break
         except httpx.TransportError:
             pass
-        if proc.poll() is not None or time.monotonic() > deadline:
-            err = proc.stderr.read().decode() if proc.stderr else ""
-            raise RuntimeError(f"backend did not start: {err}")
-        time.sleep(0.1)
+        if time.monotonic() > deadline:
+            raise RuntimeError("backend did not answer /health within 60 s")
+        try:  # wait for the process to exit (a start-up error) for at most 0.1 s, then ask again
+            proc.wait(timeout=0.1)
+        except subprocess.TimeoutExpired:
+            continue
+        err = proc.stderr.read().decode() if proc.stderr else ""
+        raise RuntimeError(f"backend exited at start-up: {err}")
     yield url
     proc.terminate()
     proc.wait(timeout=10)

@@ -108,6 +108,20 @@ def test_empty_and_malformed_bodies_are_422(client: httpx.Client) -> None:
     )
 
 
+def test_body_that_is_not_utf8_is_422(client: httpx.Client) -> None:
+    resp = client.post("/simulations", content=b"\xff\xfe{", headers={"content-type": "application/json"})
+    check(resp, 422, "body", "json")
+
+
+def test_wrong_method_says_which_are_allowed(client: httpx.Client) -> None:
+    resp = client.delete("/simulations")
+    assert resp.status_code == 405 and resp.headers["allow"] == "POST"
+
+
+def test_a_bool_is_not_a_number(client: httpx.Client) -> None:
+    check(client.post("/simulations", json={**STEP, "duration_s": True}), 422, "duration_s", "number")
+
+
 def test_body_over_2_mb_is_413(client: httpx.Client) -> None:
     n = 200_000
     big = {**STEP, "rudder": {"kind": "timeseries", "time_s": list(range(n)), "angle_deg": [1.2345678] * n}}
