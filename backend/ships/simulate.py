@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from backend.ships import commands, integrate
+from backend.ships import commands, integrate, linearize
 from backend.ships.params import Values
 from backend.ships.vessels import get_vessel
 from backend.ships.vessels.base import Built, Vessel
@@ -167,9 +167,15 @@ def simulate(
     scales: Mapping[str, float] | None = None,
     max_step: float = MAX_STEP,
     initial_heel: float = 0.0,
+    model: str = "nonlinear",
+    linear_method: str = "numeric",
 ) -> SimulationResult:
     """One run from straight running at ``speed`` (m/s; None: the vessel's nominal speed), optionally
     released from an ``initial_heel`` (rad) for a roll decay test.
+
+    ``model="linear"`` drives the linearised model about straight running at that speed (``linearize.py``,
+    ``linear_method`` "numeric" or "analytic") with the same command and steering machine; surge is then
+    held at the approach speed.
 
     The RK4 step is ``sample_time / ceil(sample_time / max_step)``, so samples fall on steps.
     """
@@ -178,12 +184,19 @@ def simulate(
     built, values, approach = _build(v, Variant(overrides or {}, scales or {}), speed)
     prep = _refine(prep, built.P[2])
     z0 = _initial(v, built, initial_heel)
+    rhs, P, S = v.rhs, built.P, built.S
+    if model == "linear":
+        lin = linearize.linearize(v, values, approach, linear_method)
+        steering = (float(built.P[0]), float(built.P[1]), float(built.P[2]))
+        rhs, P, S = linearize.linear_rhs, linearize.pack_linear(lin, steering), np.zeros((0, 4), np.int64)
+    elif model != "nonlinear":
+        raise InputError(f"model must be 'nonlinear' or 'linear', got {model!r}", "model")
     out = np.empty((prep.n_out, z0.size + 1))
-    kern = integrate.kernels(v.rhs)
+    kern = integrate.kernels(rhs)
     n_valid, status, t_stop = kern.run(
         z0,
-        built.P,
-        built.S,
+        P,
+        S,
         prep.kind,
         prep.cpar,
         prep.ts_t,
@@ -273,6 +286,7 @@ def warm_up() -> float:
     t0 = time.perf_counter()
     for vessel in VESSELS.values():
         simulate(vessel, commands.Step(0.01), duration=1.0)
+        simulate(vessel, commands.Step(0.01), duration=1.0, model="linear")
         simulate_batch(vessel, commands.Step(0.01), [Variant(), Variant()], duration=1.0, workers=1)
     return time.perf_counter() - t0
 
