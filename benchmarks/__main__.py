@@ -63,7 +63,17 @@ def main() -> None:
         batch = _median_ms(
             lambda vid=vessel_id, v=variants: simulate.simulate_batch(vid, step, v), args.batch_repeat
         )
+        from backend.ships import linearize
+
+        values = vessel.table.published
+
+        def full_linearisation(v=vessel, vals=values) -> None:  # type: ignore[no-untyped-def]
+            linearize.analyse(v, vals, v.nominal_speed, "numeric", 200)
+            linearize.linearize(v, vals, v.nominal_speed, "analytic")
+
+        lin = _median_ms(full_linearisation, args.repeat)
         results["ships"][vessel_id] = {  # type: ignore[index]
+            "linearisation_both_methods_tf_bode200_ms": round(lin, 3),
             "single_run_median_ms": round(single, 3),
             "batch256_total_ms": round(batch, 1),
             "batch256_per_run_ms": round(batch / 256, 3),

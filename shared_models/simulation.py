@@ -145,7 +145,12 @@ class SimulationRequest(Schema):
     steering: SteeringOverride | None = None
     parameters: dict[str, Finite] = Field(default_factory=dict, description="Absolute values, in each unit.")
     parameter_scale: dict[str, Finite] = Field(default_factory=dict, description="Multipliers.")
-    model: Literal["nonlinear", "linear"] = "nonlinear"
+    model: Literal["nonlinear", "linear"] = Field(
+        "nonlinear", description="linear: the linearised model about straight running at the initial speed."
+    )
+    linear_method: Literal["numeric", "analytic"] = Field(
+        "numeric", description="How the linear model is obtained (see POST /linearizations)."
+    )
 
     @model_validator(mode="after")
     def _sample_count(self) -> SimulationRequest:

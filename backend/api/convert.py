@@ -4,15 +4,29 @@ from __future__ import annotations
 
 import math
 import time
+from typing import Literal
 
 import numpy as np
 
 from backend.api import errors
-from backend.ships import commands, simulate
+from backend.ships import commands, linearize, simulate
 from backend.ships.params import ParameterError
 from backend.ships.vessels import UnknownVesselError, get_vessel
 from backend.ships.vessels.base import Vessel
 from shared_models import ParameterInfo, SteeringInfo, VesselDetail, VesselSummary
+from shared_models.linearization import (
+    Bode,
+    Comparison,
+    Decoupled,
+    FrequencyResponse,
+    LinearizationRequest,
+    LinearizationResponse,
+    NomotoOut,
+    RollMode,
+    Subsystem,
+    TransferFunctionOut,
+    TransferFunctions,
+)
 from shared_models.simulation import (
     ChirpCommand,
     Series,
@@ -141,8 +155,6 @@ def overrides(req: SimulationRequest) -> dict[str, float]:
 def run_simulation(req: SimulationRequest) -> SimulationResponse:
     """Validate against the vessel, run the physics, convert the result. Raises :class:`errors.ApiError`."""
     vessel = vessel_for(req.vessel)
-    if req.model == "linear":
-        raise errors.field_error(422, "model", "the linear model is not available yet; use 'nonlinear'")
     t0 = time.perf_counter()
     try:
         result = simulate.simulate(
@@ -154,6 +166,8 @@ def run_simulation(req: SimulationRequest) -> SimulationResponse:
             overrides=overrides(req),
             scales=req.parameter_scale,
             initial_heel=math.radians(req.initial_heel_deg),
+            model=req.model,
+            linear_method=req.linear_method,
         )
     except ParameterError as err:
         raise parameter_error(err) from None
@@ -165,6 +179,10 @@ def run_simulation(req: SimulationRequest) -> SimulationResponse:
             "initial_heel": "initial_heel_deg",
         }.get(err.field, f"parameters.{err.field}")
         raise errors.field_error(422, field, str(err)) from None
+    except (ValueError, np.linalg.LinAlgError, FloatingPointError) as err:
+        raise errors.field_error(
+            422, "parameters", f"no model can be built from these parameters: {err}"
+        ) from None
     compute_ms = 1e3 * (time.perf_counter() - t0)
     return simulation_response(req, result, compute_ms)
 
@@ -215,3 +233,96 @@ def series_table(resp: SimulationResponse) -> dict[str, list[float]]:
     for name, values in resp.series.model_dump(exclude_none=True).items():
         table[name] = values
     return table
+
+
+# --- linearizations ----------------------------------------------------------------------------------
+
+
+def _c(z: complex) -> list[float]:
+    return [float(z.real), float(z.imag)]
+
+
+def _tf(tf: linearize.TransferFunction) -> TransferFunctionOut:
+    return TransferFunctionOut(
+        num=tf.num.tolist(),
+        den=tf.den.tolist(),
+        zeros=[_c(z) for z in tf.zeros],
+        poles=[_c(p) for p in tf.poles],
+        gain=tf.gain,
+        non_minimum_phase=tf.non_minimum_phase,
+    )
+
+
+def _subsystem(states: list[str], pair: tuple[np.ndarray, np.ndarray]) -> Subsystem:
+    A, B = pair
+    return Subsystem(
+        states=states, A=A.tolist(), B=B.tolist(), eigenvalues=[_c(e) for e in np.linalg.eigvals(A)]
+    )
+
+
+def run_linearization(req: LinearizationRequest) -> LinearizationResponse:
+    vessel = vessel_for(req.vessel)
+    t0 = time.perf_counter()
+    try:
+        values = vessel.table.resolve(req.parameters, req.parameter_scale)
+        speed = values["U_nom"] if req.speed_m_s is None else req.speed_m_s
+        an = linearize.analyse(vessel, values, speed, req.method, req.n_frequencies)
+        other_method: Literal["numeric", "analytic"] = "analytic" if req.method == "numeric" else "numeric"
+        try:
+            other = linearize.linearize(vessel, values, speed, other_method)
+        except ValueError:
+            other = None  # no analytic model for this vessel
+    except ParameterError as err:
+        raise parameter_error(err) from None
+    except (ValueError, np.linalg.LinAlgError, FloatingPointError) as err:
+        raise errors.field_error(422, "parameters", f"no linear model for these parameters: {err}") from None
+    A, B = an.model.A, an.model.B.reshape(5, 1)
+    comparison = None
+    if other is not None:
+        oA, oB = other.A, other.B.reshape(5, 1)
+        scale = max(float(np.max(np.abs(oA))), float(np.max(np.abs(oB))), 1e-300)
+        comparison = Comparison(
+            other_method=other_method,
+            A=oA.tolist(),
+            B=oB.tolist(),
+            A_difference=(A - oA).tolist(),
+            B_difference=(B - oB).tolist(),
+            max_relative_difference=max(float(np.max(np.abs(A - oA))), float(np.max(np.abs(B - oB)))) / scale,
+        )
+    mode = an.roll_mode
+    nm = an.nomoto
+    bode = {
+        k: Bode(magnitude_db=m.tolist(), phase_deg=p.tolist()) for k, (m, p) in an.frequency_response.items()
+    }
+    return LinearizationResponse(
+        vessel=vessel.id,
+        speed_m_s=speed,
+        method=req.method,
+        states=list(linearize.LATERAL),
+        inputs=["delta"],
+        units="SI, rad",
+        A=A.tolist(),
+        B=B.tolist(),
+        eigenvalues=[_c(e) for e in an.eigenvalues],
+        roll_mode=None
+        if mode is None
+        else RollMode(
+            eigenvalue=_c(mode.eigenvalue),
+            natural_frequency_rad_s=mode.natural_frequency,
+            damping_ratio=mode.damping_ratio,
+            period_s=mode.period,
+            period_formula_s=an.roll_period_formula,
+        ),
+        transfer_functions=TransferFunctions(**{k: _tf(tf) for k, tf in an.transfer_functions.items()}),
+        nomoto=None if nm is None else NomotoOut(K_1_s=nm.K, T1_s=nm.T1, T2_s=nm.T2, T3_s=nm.T3, T_s=nm.T),
+        pivot_point_m=an.pivot_point,
+        pivot_point_decoupled_m=an.pivot_point_decoupled,
+        pivot_point_coupled_m=an.pivot_point_coupled,
+        decoupled=Decoupled(
+            roll=_subsystem(["p", "phi"], an.roll_subsystem),
+            sway_yaw=_subsystem(["v", "r", "psi"], an.sway_yaw_subsystem),
+        ),
+        comparison=comparison,
+        frequency_response=FrequencyResponse(omega_rad_s=an.omega.tolist(), **bode),
+        compute_ms=1e3 * (time.perf_counter() - t0),
+    )

@@ -17,7 +17,9 @@ the steady pivot point (7.64)-(7.65).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 import scipy.linalg
@@ -28,6 +30,7 @@ from backend.ships import dynamics, integrate
 from backend.ships.params import Values
 from backend.ships.vessels.base import Vessel
 
+T = TypeVar("T")
 LATERAL = ("v", "p", "r", "phi", "psi")
 OUTPUTS = {"roll": "phi", "yaw_rate": "r", "heading": "psi", "sway": "v"}
 METHODS = ("numeric", "analytic")
@@ -240,15 +243,15 @@ class Analysis:
     model: LinearModel
     eigenvalues: np.ndarray
     roll_mode: Mode | None
-    roll_period_formula: float
+    roll_period_formula: float | None
     transfer_functions: dict[str, TransferFunction]
     roll_subsystem: tuple[np.ndarray, np.ndarray]  # (7.145): A (2x2) in [p, phi], B (2,)
     sway_yaw_subsystem: tuple[np.ndarray, np.ndarray]  # (7.146): A (3x3) in [v, r, psi], B (3,)
     roll_subsystem_mode: Mode | None
-    nomoto: Nomoto
-    pivot_point: float  # m, > 0 forward of the origin: Fossen (7.65) with the force-level derivatives
-    pivot_point_decoupled: float  # m, -K_v / K (7.64) of the decoupled sway-yaw subsystem (7.146)
-    pivot_point_coupled: float  # m, -v / r in the steady turn of the full sway-roll-yaw linear model
+    nomoto: Nomoto | None
+    pivot_point: float | None  # m, > 0 forward of the origin: Fossen (7.65) with the force-level derivatives
+    pivot_point_decoupled: float | None  # m, -K_v / K (7.64) of the decoupled sway-yaw subsystem (7.146)
+    pivot_point_coupled: float | None  # m, -v / r in the steady turn of the full sway-roll-yaw linear model
     omega: np.ndarray
     frequency_response: dict[str, tuple[np.ndarray, np.ndarray]]  # output -> (magnitude dB, phase deg)
 
@@ -358,11 +361,26 @@ def frequency_response(
     return out
 
 
+def _defined(fn: Callable[[], T]) -> T | None:
+    """``fn()``, or None where the quantity is undefined for these parameters (a singular steady state,
+    complex sway-yaw poles, GM <= 0 in T0) or not finite."""
+    try:
+        value = fn()
+    except (ValueError, ZeroDivisionError, FloatingPointError, np.linalg.LinAlgError):
+        return None
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
 def analyse(
     vessel: Vessel, values: Values, speed: float, method: str = "numeric", n_omega: int = 200
 ) -> Analysis:
+    """Everything derived from the linear model; quantities undefined for odd parameters are None."""
     model = linearize(vessel, values, speed, method)
     A, B = model.A, model.B
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
+        raise ValueError("the linearised model is not finite for these parameters")
     iv, ip, ir, iphi, ipsi = range(5)
     roll_A = A[np.ix_([ip, iphi], [ip, iphi])]
     roll_B = B[[ip, iphi]]
@@ -370,24 +388,30 @@ def analyse(
     sy_B = B[[iv, ir, ipsi]]
     A_vr = A[np.ix_([iv, ir], [iv, ir])]
     B_vr = B[[iv, ir]]
-    steady = -np.linalg.solve(A_vr, B_vr)  # (v, r) per unit delta in the steady turn, (7.63)
-    steady4 = -np.linalg.solve(A[:4, :4], B[:4])  # (v, p, r, phi) per unit delta, roll coupling included
-    roll_eig = np.linalg.eigvals(roll_A)
-    roll_osc = [complex(e) for e in roll_eig if e.imag > 1e-9]
+
+    def decoupled_pivot() -> float:
+        steady = -np.linalg.solve(A_vr, B_vr)  # (v, r) per unit delta in the steady turn, (7.63)
+        return float(-steady[0] / steady[1])
+
+    def coupled_pivot() -> float:
+        steady = -np.linalg.solve(A[:4, :4], B[:4])  # (v, p, r, phi) per unit delta
+        return float(-steady[0] / steady[2])
+
+    roll_osc = [complex(e) for e in np.linalg.eigvals(roll_A) if e.imag > 1e-9]
     omega = default_omega(n_omega)
     return Analysis(
         model=model,
         eigenvalues=np.linalg.eigvals(A[:4, :4]),
         roll_mode=roll_mode(A),
-        roll_period_formula=roll_period_formula(vessel, values),
+        roll_period_formula=_defined(lambda: roll_period_formula(vessel, values)),
         transfer_functions={k: transfer_function(A, B, k) for k in OUTPUTS},
         roll_subsystem=(roll_A, roll_B),
         sway_yaw_subsystem=(sy_A, sy_B),
         roll_subsystem_mode=_mode(roll_osc[0]) if roll_osc else None,
-        nomoto=nomoto_constants(A_vr, B_vr),
-        pivot_point=pivot_point_765(vessel, values, model),
-        pivot_point_decoupled=float(-steady[0] / steady[1]),
-        pivot_point_coupled=float(-steady4[0] / steady4[2]),
+        nomoto=_defined(lambda: nomoto_constants(A_vr, B_vr)),
+        pivot_point=_defined(lambda: pivot_point_765(vessel, values, model)),
+        pivot_point_decoupled=_defined(decoupled_pivot),
+        pivot_point_coupled=_defined(coupled_pivot),
         omega=omega,
         frequency_response=frequency_response(A, B, omega),
     )
