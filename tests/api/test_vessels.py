@@ -1,39 +1,41 @@
-"""Vessel listing and details (in-process; the full API suite runs against a real uvicorn process)."""
+"""Vessel listing and details, against the real uvicorn process."""
 
 from __future__ import annotations
 
-from fastapi.testclient import TestClient
+import httpx
 
-from backend.api.app import app
 from backend.ships.vessels import VESSELS
 from shared_models import VesselDetail
 
-client = TestClient(app)
 
-
-def test_get_health_ok() -> None:
-    body = client.get("/api/v1/health").json()
+def test_get_health_ok(client: httpx.Client) -> None:
+    body = client.get("/health").json()
     assert body["status"] == "ok" and body["version"]
 
 
-def test_list_vessels_has_the_seed_ships() -> None:
-    body = client.get("/api/v1/vessels").json()
+def test_list_vessels_has_the_seed_ships(client: httpx.Client) -> None:
+    body = client.get("/vessels").json()
     assert {v["id"] for v in body} == {"container_rpmm", "naval_vessel"}
     naval = next(v for v in body if v["id"] == "naval_vessel")
     assert naval["length_m"] == 48.0 and naval["nominal_speed_m_s"] == 8.0 and naval["dof"] == 4
 
 
-def test_read_vessel_lists_every_parameter() -> None:
+def test_read_vessel_lists_every_parameter(client: httpx.Client) -> None:
     for vessel_id, vessel in VESSELS.items():
-        detail = VesselDetail.model_validate(client.get(f"/api/v1/vessels/{vessel_id}").json())
+        detail = VesselDetail.model_validate(client.get(f"/vessels/{vessel_id}").json())
         assert [p.name for p in detail.parameters] == list(vessel.table.names)
         by_name = {p.name: p for p in detail.parameters}
         assert by_name["delta_max"].unit == "deg"
-    naval = VesselDetail.model_validate(client.get("/api/v1/vessels/naval_vessel").json())
+        assert by_name["m"].derived and not by_name["GM"].derived
+    naval = VesselDetail.model_validate(client.get("/vessels/naval_vessel").json())
     assert naval.steering.time_constant_s == 0.2 and naval.steering.max_rate_deg_s == 20.0
+    container = VesselDetail.model_validate(client.get("/vessels/container_rpmm").json())
+    y_v = next(p for p in container.parameters if p.name == "Y_v")
+    assert y_v.value == -725.0e-5 and y_v.unit == "1" and "Table 6" in y_v.source
 
 
-def test_read_vessel_unknown_id_is_404_listing_ids() -> None:
-    resp = client.get("/api/v1/vessels/titanic")
+def test_read_vessel_unknown_id_is_404_listing_ids(client: httpx.Client) -> None:
+    resp = client.get("/vessels/titanic")
     assert resp.status_code == 404
     assert "container_rpmm" in resp.json()["detail"] and "naval_vessel" in resp.json()["detail"]
+    assert resp.json()["errors"][0]["field"] == "vessel"

@@ -1,9 +1,9 @@
 from __future__ import annotations
 
-from fastapi import APIRouter, HTTPException
+from fastapi import APIRouter
 
 from backend.api import convert
-from backend.ships.vessels import VESSELS, UnknownVesselError, get_vessel
+from backend.ships.vessels import VESSELS
 from shared_models import ErrorBody, VesselDetail, VesselSummary
 
 router = APIRouter(prefix="/vessels", tags=["vessels"])
@@ -16,7 +16,4 @@ def list_vessels() -> list[VesselSummary]:
 
 @router.get("/{vessel_id}", summary="One vessel with every parameter", responses={404: {"model": ErrorBody}})
 def read_vessel(vessel_id: str) -> VesselDetail:
-    try:
-        return convert.vessel_detail(get_vessel(vessel_id))
-    except UnknownVesselError as err:
-        raise HTTPException(status_code=404, detail=str(err)) from None
+    return convert.vessel_detail(convert.vessel_for(vessel_id))
