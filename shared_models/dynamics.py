@@ -12,17 +12,58 @@ Finite = Annotated[float, Field(allow_inf_nan=False)]
 
 
 class State(Schema):
-    u_m_s: float = Field(allow_inf_nan=False, gt=0.0, le=50.0, json_schema_extra=unit("m/s"))
-    v_m_s: float = Field(0.0, allow_inf_nan=False, ge=-50.0, le=50.0, json_schema_extra=unit("m/s"))
-    p_rad_s: float = Field(0.0, allow_inf_nan=False, ge=-10.0, le=10.0, json_schema_extra=unit("rad/s"))
-    r_rad_s: float = Field(0.0, allow_inf_nan=False, ge=-10.0, le=10.0, json_schema_extra=unit("rad/s"))
-    phi_rad: float = Field(0.0, allow_inf_nan=False, ge=-1.5, le=1.5, json_schema_extra=unit("rad"))
-    psi_rad: float = Field(0.0, allow_inf_nan=False, ge=-1e4, le=1e4, json_schema_extra=unit("rad"))
+    u_m_s: float = Field(
+        allow_inf_nan=False,
+        gt=0.0,
+        le=50.0,
+        description="Surge velocity u (body x, forward).",
+        json_schema_extra=unit("m/s"),
+    )
+    v_m_s: float = Field(
+        0.0,
+        allow_inf_nan=False,
+        ge=-50.0,
+        le=50.0,
+        description="Sway velocity v (body y, > 0 to starboard).",
+        json_schema_extra=unit("m/s"),
+    )
+    p_rad_s: float = Field(
+        0.0,
+        allow_inf_nan=False,
+        ge=-10.0,
+        le=10.0,
+        description="Roll rate p (> 0 rolling starboard side down).",
+        json_schema_extra=unit("rad/s"),
+    )
+    r_rad_s: float = Field(
+        0.0,
+        allow_inf_nan=False,
+        ge=-10.0,
+        le=10.0,
+        description="Yaw rate r (> 0 turning to starboard).",
+        json_schema_extra=unit("rad/s"),
+    )
+    phi_rad: float = Field(
+        0.0,
+        allow_inf_nan=False,
+        ge=-1.5,
+        le=1.5,
+        description="Roll (heel) angle phi (> 0 starboard side down).",
+        json_schema_extra=unit("rad"),
+    )
+    psi_rad: float = Field(
+        0.0,
+        allow_inf_nan=False,
+        ge=-1e4,
+        le=1e4,
+        description="Heading psi, unwrapped (> 0 turned to starboard from north).",
+        json_schema_extra=unit("rad"),
+    )
 
 
 class DynamicsRequest(Schema):
-    vessel: str
-    state: State
+    vessel: str = Field(description="Vessel id, see GET /api/v1/vessels.")
+    state: State = Field(description="The state at which the right-hand side is evaluated.")
     rudder_rad: float = Field(
         allow_inf_nan=False,
         ge=-1.5707963267948966,
@@ -38,29 +79,46 @@ class DynamicsRequest(Schema):
         description="Thrust balances straight running at this speed (null: the nominal speed).",
         json_schema_extra=unit("m/s"),
     )
-    parameters: dict[str, Finite] = Field(default_factory=dict)
-    parameter_scale: dict[str, Finite] = Field(default_factory=dict)
+    parameters: dict[str, Finite] = Field(
+        default_factory=dict,
+        description="Absolute parameter overrides by name, each in its unit (see GET /api/v1/vessels/{id}).",
+    )
+    parameter_scale: dict[str, Finite] = Field(
+        default_factory=dict, description="Multipliers by parameter name, applied after `parameters`."
+    )
 
 
 class Derivative(Schema):
-    u_dot_m_s2: float
-    v_dot_m_s2: float
-    p_dot_rad_s2: float
-    r_dot_rad_s2: float
-    phi_dot_rad_s: float
-    psi_dot_rad_s: float
-    north_dot_m_s: float
-    east_dot_m_s: float
+    u_dot_m_s2: float = Field(description="Surge acceleration du/dt.", json_schema_extra=unit("m/s^2"))
+    v_dot_m_s2: float = Field(description="Sway acceleration dv/dt.", json_schema_extra=unit("m/s^2"))
+    p_dot_rad_s2: float = Field(description="Roll acceleration dp/dt.", json_schema_extra=unit("rad/s^2"))
+    r_dot_rad_s2: float = Field(description="Yaw acceleration dr/dt.", json_schema_extra=unit("rad/s^2"))
+    phi_dot_rad_s: float = Field(description="dphi/dt = p.", json_schema_extra=unit("rad/s"))
+    psi_dot_rad_s: float = Field(description="dpsi/dt = r cos(phi).", json_schema_extra=unit("rad/s"))
+    north_dot_m_s: float = Field(description="Northward velocity of the ship.", json_schema_extra=unit("m/s"))
+    east_dot_m_s: float = Field(description="Eastward velocity of the ship.", json_schema_extra=unit("m/s"))
 
 
 class Forces(Schema):
-    X_N: float = Field(description="Surge force on the hull (hydrodynamic, rudder, thrust).")
-    Y_N: float
-    K_Nm: float
-    N_Nm: float
+    X_N: float = Field(
+        description="Surge force on the hull (hydrodynamic, rudder, thrust).", json_schema_extra=unit("N")
+    )
+    Y_N: float = Field(
+        description="Sway force on the hull (body y, > 0 to starboard).", json_schema_extra=unit("N")
+    )
+    K_Nm: float = Field(
+        description="Roll moment on the hull, restoring moment included (> 0 heels starboard side down).",
+        json_schema_extra=unit("N m"),
+    )
+    N_Nm: float = Field(
+        description="Yaw moment on the hull (> 0 turns the bow to starboard).", json_schema_extra=unit("N m")
+    )
 
 
 class DynamicsResponse(Schema):
-    vessel: str
-    derivative: Derivative
-    forces: Forces | None = Field(description="Without the rigid-body Coriolis terms.")
+    vessel: str = Field(description="Vessel id.")
+    derivative: Derivative = Field(description="Time derivative of each state (SI, rad).")
+    forces: Forces | None = Field(
+        description="Forces and moments on the hull at the state, without the rigid-body Coriolis terms "
+        "(null for a vessel that does not expose them)."
+    )

@@ -18,7 +18,7 @@ Complex = list[float]  # [re, im]
 
 
 class LinearizationRequest(Schema):
-    vessel: str
+    vessel: str = Field(description="Vessel id, see GET /api/v1/vessels.")
     speed_m_s: float | None = Field(
         None,
         gt=0.0,
@@ -27,8 +27,13 @@ class LinearizationRequest(Schema):
         description="Straight running at this speed (null: nominal); the thrust holds it.",
         json_schema_extra=unit("m/s"),
     )
-    parameters: dict[str, Finite] = Field(default_factory=dict)
-    parameter_scale: dict[str, Finite] = Field(default_factory=dict)
+    parameters: dict[str, Finite] = Field(
+        default_factory=dict,
+        description="Absolute parameter overrides by name, each in its unit (see GET /api/v1/vessels/{id}).",
+    )
+    parameter_scale: dict[str, Finite] = Field(
+        default_factory=dict, description="Multipliers by parameter name, applied after `parameters`."
+    )
     method: Literal["numeric", "analytic"] = Field(
         "numeric", description="numeric: Jacobian of the full nonlinear model; analytic: P&B eqs. (50)-(56)."
     )
@@ -36,44 +41,61 @@ class LinearizationRequest(Schema):
 
 
 class RollMode(Schema):
-    eigenvalue: Complex
-    natural_frequency_rad_s: float = Field(description="|lambda| of the roll pair (undamped).")
-    damping_ratio: float
-    period_s: float = Field(description="2 pi / |lambda|.")
+    eigenvalue: Complex = Field(
+        description="[re, im], im > 0: the oscillatory mode of the [v, p, r, phi] block with the largest "
+        "roll-angle participation.",
+        json_schema_extra=unit("1/s"),
+    )
+    natural_frequency_rad_s: float = Field(
+        description="|lambda| of the roll pair (undamped).", json_schema_extra=unit("rad/s")
+    )
+    damping_ratio: float = Field(description="Relative damping -Re(lambda) / |lambda| (dimensionless).")
+    period_s: float = Field(description="2 pi / |lambda|.", json_schema_extra=unit("s"))
     period_formula_s: float | None = Field(
-        description="T0 = 2 pi sqrt((I_xx - K_pdot)/(rho g nabla GM)), P&B 8.1."
+        description="T0 = 2 pi sqrt((I_xx - K_pdot)/(rho g nabla GM)), P&B 8.1.", json_schema_extra=unit("s")
     )
 
 
 class TransferFunctionOut(Schema):
     num: list[float] = Field(description="Numerator, descending powers of s.")
-    den: list[float]
-    zeros: list[Complex]
-    poles: list[Complex]
+    den: list[float] = Field(description="Denominator, descending powers of s (monic).")
+    zeros: list[Complex] = Field(
+        description="Invariant zeros as [re, im] pairs, sorted.", json_schema_extra=unit("1/s")
+    )
+    poles: list[Complex] = Field(
+        description="Poles as [re, im] pairs, sorted (heading: with the integrator at 0).",
+        json_schema_extra=unit("1/s"),
+    )
     gain: float = Field(description="k in k prod(s - z) / prod(s - p).")
     non_minimum_phase: bool = Field(description="A zero in the right half-plane.")
 
 
 class TransferFunctions(Schema):
-    roll: TransferFunctionOut
-    yaw_rate: TransferFunctionOut
-    heading: TransferFunctionOut
-    sway: TransferFunctionOut
+    roll: TransferFunctionOut = Field(description="phi / delta (rad/rad).")
+    yaw_rate: TransferFunctionOut = Field(description="r / delta ((rad/s)/rad).")
+    heading: TransferFunctionOut = Field(description="psi / delta = (r / delta) / s (rad/rad).")
+    sway: TransferFunctionOut = Field(description="v / delta ((m/s)/rad).")
 
 
 class NomotoOut(Schema):
-    K_1_s: float = Field(description="Gain of r/delta (1/s).")
-    T1_s: float
-    T2_s: float
-    T3_s: float
-    T_s: float = Field(description="T = T1 + T2 - T3 (Fossen 7.48).")
+    K_1_s: float = Field(description="Gain of r/delta (1/s).", json_schema_extra=unit("1/s"))
+    T1_s: float = Field(
+        description="Larger pole time constant of r/delta = K (1 + T3 s) / ((1 + T1 s)(1 + T2 s)) "
+        "(Fossen 7.46), from the sway-yaw [v, r] subsystem.",
+        json_schema_extra=unit("s"),
+    )
+    T2_s: float = Field(description="Smaller pole time constant of (7.46).", json_schema_extra=unit("s"))
+    T3_s: float = Field(description="Zero time constant of (7.46).", json_schema_extra=unit("s"))
+    T_s: float = Field(description="T = T1 + T2 - T3 (Fossen 7.48).", json_schema_extra=unit("s"))
 
 
 class Subsystem(Schema):
-    states: list[str]
-    A: list[list[float]]
-    B: list[float]
-    eigenvalues: list[Complex]
+    states: list[str] = Field(description="State names, the row and column order of A and B.")
+    A: list[list[float]] = Field(description="State matrix, rows and columns in `states` order (SI, rad).")
+    B: list[float] = Field(description="Rudder input column, one entry per state (SI, rad).")
+    eigenvalues: list[Complex] = Field(
+        description="Eigenvalues of A as [re, im] pairs.", json_schema_extra=unit("1/s")
+    )
 
 
 class Decoupled(Schema):
@@ -82,46 +104,73 @@ class Decoupled(Schema):
 
 
 class Bode(Schema):
-    magnitude_db: list[float]
-    phase_deg: list[float]
+    magnitude_db: list[float] = Field(
+        description="20 log10 |H(j omega)|, one value per frequency.", json_schema_extra=unit("dB")
+    )
+    phase_deg: list[float] = Field(
+        description="Unwrapped phase of H(j omega), one value per frequency.", json_schema_extra=unit("deg")
+    )
 
 
 class FrequencyResponse(Schema):
-    omega_rad_s: list[float]
-    roll: Bode
-    yaw_rate: Bode
-    heading: Bode
-    sway: Bode
+    omega_rad_s: list[float] = Field(
+        description="Frequencies, log-spaced from 1e-3 to 10 rad/s (n_frequencies points).",
+        json_schema_extra=unit("rad/s"),
+    )
+    roll: Bode = Field(description="phi / delta.")
+    yaw_rate: Bode = Field(description="r / delta.")
+    heading: Bode = Field(description="psi / delta (with the integrator).")
+    sway: Bode = Field(description="v / delta.")
 
 
 class Comparison(Schema):
     """The other method's matrices and the difference (this minus other)."""
 
-    other_method: Literal["numeric", "analytic"]
-    A: list[list[float]]
-    B: list[list[float]]
-    A_difference: list[list[float]]
-    B_difference: list[list[float]]
+    other_method: Literal["numeric", "analytic"] = Field(description="The method compared with.")
+    A: list[list[float]] = Field(description="The other method's A (5 x 5, SI, rad).")
+    B: list[list[float]] = Field(description="The other method's B (5 x 1, SI, rad).")
+    A_difference: list[list[float]] = Field(description="This method's A minus the other's.")
+    B_difference: list[list[float]] = Field(description="This method's B minus the other's.")
     max_relative_difference: float = Field(description="max |this - other| / max |other| over A and B.")
 
 
 class LinearizationResponse(Schema):
-    vessel: str
-    speed_m_s: float = Field(json_schema_extra=unit("m/s"))
-    method: Literal["numeric", "analytic"]
-    states: list[str]
-    inputs: list[str]
-    units: str
-    A: list[list[float]]
-    B: list[list[float]]
-    eigenvalues: list[Complex]
-    roll_mode: RollMode | None
-    transfer_functions: TransferFunctions
-    nomoto: NomotoOut | None
-    pivot_point_m: float | None = Field(description="Fossen (7.65), > 0 forward of the body origin.")
-    pivot_point_decoupled_m: float | None = Field(description="-K_v/K of the decoupled (7.146) subsystem.")
-    pivot_point_coupled_m: float | None = Field(description="-v/r of the full linear model's steady turn.")
-    decoupled: Decoupled
-    comparison: Comparison | None
-    frequency_response: FrequencyResponse
-    compute_ms: float
+    vessel: str = Field(description="Vessel id.")
+    speed_m_s: float = Field(
+        description="Speed of the straight running linearised about.", json_schema_extra=unit("m/s")
+    )
+    method: Literal["numeric", "analytic"] = Field(description="Method of A and B (as requested).")
+    states: list[str] = Field(description="State names z = [v, p, r, phi, psi], the row order of A and B.")
+    inputs: list[str] = Field(
+        description="Input names (['delta'], the actual rudder angle), the columns of B."
+    )
+    units: str = Field(description="Unit system of the matrices, poles and zeros ('SI, rad').")
+    A: list[list[float]] = Field(description="State matrix (5 x 5) of z_dot = A z + B delta.")
+    B: list[list[float]] = Field(description="Input matrix (5 x 1); delta > 0 turns to port.")
+    eigenvalues: list[Complex] = Field(
+        description="Eigenvalues of the [v, p, r, phi] block of A as [re, im] pairs (psi's integrator at 0 "
+        "left out).",
+        json_schema_extra=unit("1/s"),
+    )
+    roll_mode: RollMode | None = Field(description="The roll mode (null: no oscillatory mode).")
+    transfer_functions: TransferFunctions = Field(description="Transfer functions from delta to each output.")
+    nomoto: NomotoOut | None = Field(
+        description="Second-order Nomoto constants (null: complex sway-yaw poles or a singular model)."
+    )
+    pivot_point_m: float | None = Field(
+        description="Fossen (7.65), > 0 forward of the body origin.", json_schema_extra=unit("m")
+    )
+    pivot_point_decoupled_m: float | None = Field(
+        description="-K_v/K of the decoupled (7.146) subsystem.", json_schema_extra=unit("m")
+    )
+    pivot_point_coupled_m: float | None = Field(
+        description="-v/r of the full linear model's steady turn.", json_schema_extra=unit("m")
+    )
+    decoupled: Decoupled = Field(description="Fossen's decoupled roll and sway-yaw subsystems.")
+    comparison: Comparison | None = Field(
+        description="The other method's matrices (null: no analytic model for this vessel)."
+    )
+    frequency_response: FrequencyResponse = Field(description="Bode data of each transfer function.")
+    compute_ms: float = Field(
+        description="Wall-clock time of the computation on the server.", json_schema_extra=unit("ms")
+    )

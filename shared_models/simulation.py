@@ -31,7 +31,7 @@ StartTime = Annotated[
 class StepCommand(Schema):
     """delta_c = angle_deg from start_s on (0 before). Positive: towards port."""
 
-    kind: Literal["step"] = "step"
+    kind: Literal["step"] = Field("step", description="Discriminator: a rudder step.")
     angle_deg: Angle = Field(description="Rudder command, > 0 turns to port.")
     start_s: StartTime = 0.0
 
@@ -39,10 +39,14 @@ class StepCommand(Schema):
 class SineCommand(Schema):
     """delta_c = bias_deg + amplitude_deg sin(2 pi (t - start_s) / period_s) from start_s on."""
 
-    kind: Literal["sine"] = "sine"
-    amplitude_deg: Angle
-    period_s: float = Field(gt=0.0, le=1e4, allow_inf_nan=False, json_schema_extra=unit("s"))
-    bias_deg: Angle = 0.0
+    kind: Literal["sine"] = Field("sine", description="Discriminator: a sinusoidal rudder command.")
+    amplitude_deg: Angle = Field(description="Amplitude; > 0 starts towards port.")
+    period_s: float = Field(
+        gt=0.0, le=1e4, allow_inf_nan=False, description="Period of the sine.", json_schema_extra=unit("s")
+    )
+    bias_deg: Angle = Field(
+        0.0, description="Constant offset (> 0 towards port); |amplitude| + |bias| <= 90."
+    )
     start_s: StartTime = 0.0
 
     @model_validator(mode="after")
@@ -56,20 +60,42 @@ class ChirpCommand(Schema):
     """amplitude_deg sin(phase), the period varying linearly from period_start_s to period_end_s between
     start_s and the end of the run; the phase is the integral of 2 pi / period (P&B test 2)."""
 
-    kind: Literal["chirp"] = "chirp"
-    amplitude_deg: Angle
-    period_start_s: float = Field(gt=0.0, le=1e4, allow_inf_nan=False, json_schema_extra=unit("s"))
-    period_end_s: float = Field(gt=0.0, le=1e4, allow_inf_nan=False, json_schema_extra=unit("s"))
+    kind: Literal["chirp"] = Field("chirp", description="Discriminator: a swept-period sine (chirp).")
+    amplitude_deg: Angle = Field(description="Amplitude; > 0 starts towards port.")
+    period_start_s: float = Field(
+        gt=0.0, le=1e4, allow_inf_nan=False, description="Period at start_s.", json_schema_extra=unit("s")
+    )
+    period_end_s: float = Field(
+        gt=0.0,
+        le=1e4,
+        allow_inf_nan=False,
+        description="Period at the end of the run (duration_s).",
+        json_schema_extra=unit("s"),
+    )
     start_s: StartTime = 0.0
 
 
 class ZigZagCommand(Schema):
     """Closed loop on heading: +-angle_deg, reversed when the heading change reaches +-heading_deg."""
 
-    kind: Literal["zigzag"] = "zigzag"
-    angle_deg: float = Field(gt=0.0, le=90.0, allow_inf_nan=False, json_schema_extra=unit("deg"))
-    heading_deg: float = Field(gt=0.0, lt=180.0, allow_inf_nan=False, json_schema_extra=unit("deg"))
-    first: Literal["port", "starboard"] = "port"
+    kind: Literal["zigzag"] = Field("zigzag", description="Discriminator: a closed-loop zig-zag manoeuvre.")
+    angle_deg: float = Field(
+        gt=0.0,
+        le=90.0,
+        allow_inf_nan=False,
+        description="Rudder magnitude: the command is +-angle_deg.",
+        json_schema_extra=unit("deg"),
+    )
+    heading_deg: float = Field(
+        gt=0.0,
+        lt=180.0,
+        allow_inf_nan=False,
+        description="Heading change from the heading at start_s at which the rudder is reversed.",
+        json_schema_extra=unit("deg"),
+    )
+    first: Literal["port", "starboard"] = Field(
+        "port", description="Side of the first rudder deflection (port: +angle_deg, heading decreasing)."
+    )
     start_s: StartTime = 0.0
 
 
@@ -77,11 +103,21 @@ class TimeSeriesCommand(Schema):
     """Piecewise-linear command through (time_s[i], angle_deg[i]), held before the first and after the
     last point. time_s strictly increasing."""
 
-    kind: Literal["timeseries"] = "timeseries"
-    time_s: list[Annotated[float, Field(allow_inf_nan=False)]] = Field(
-        min_length=1, max_length=MAX_SERIES_POINTS, json_schema_extra=unit("s")
+    kind: Literal["timeseries"] = Field(
+        "timeseries", description="Discriminator: a piecewise-linear rudder command."
     )
-    angle_deg: list[Angle] = Field(min_length=1, max_length=MAX_SERIES_POINTS)
+    time_s: list[Annotated[float, Field(allow_inf_nan=False)]] = Field(
+        min_length=1,
+        max_length=MAX_SERIES_POINTS,
+        description="Times of the points, strictly increasing.",
+        json_schema_extra=unit("s"),
+    )
+    angle_deg: list[Angle] = Field(
+        min_length=1,
+        max_length=MAX_SERIES_POINTS,
+        description="Rudder command at each time_s (> 0 turns to port).",
+        json_schema_extra=unit("deg"),
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> TimeSeriesCommand:
@@ -104,13 +140,28 @@ class SteeringOverride(Schema):
     """Steering machine settings for this run (each optional: the vessel's value otherwise)."""
 
     max_angle_deg: float | None = Field(
-        None, gt=0.0, le=90.0, allow_inf_nan=False, json_schema_extra=unit("deg")
+        None,
+        gt=0.0,
+        le=90.0,
+        allow_inf_nan=False,
+        description="Rudder angle limit delta_max (null: the vessel's).",
+        json_schema_extra=unit("deg"),
     )
     max_rate_deg_s: float | None = Field(
-        None, gt=0.0, le=1000.0, allow_inf_nan=False, json_schema_extra=unit("deg/s")
+        None,
+        gt=0.0,
+        le=1000.0,
+        allow_inf_nan=False,
+        description="Rudder rate limit delta_dot_max (null: the vessel's).",
+        json_schema_extra=unit("deg/s"),
     )
     time_constant_s: float | None = Field(
-        None, gt=0.0, le=100.0, allow_inf_nan=False, json_schema_extra=unit("s")
+        None,
+        gt=0.0,
+        le=100.0,
+        allow_inf_nan=False,
+        description="Servo time constant T_delta (null: the vessel's).",
+        json_schema_extra=unit("s"),
     )
 
 
@@ -120,10 +171,20 @@ Finite = Annotated[float, Field(allow_inf_nan=False)]
 class SimulationRequest(Schema):
     vessel: str = Field(description="Vessel id, see GET /api/v1/vessels.")
     duration_s: float = Field(
-        150.0, gt=0.0, le=MAX_DURATION_S, allow_inf_nan=False, json_schema_extra=unit("s")
+        150.0,
+        gt=0.0,
+        le=MAX_DURATION_S,
+        allow_inf_nan=False,
+        description="Length of the run, from t = 0.",
+        json_schema_extra=unit("s"),
     )
     sample_time_s: float = Field(
-        0.1, ge=MIN_SAMPLE_TIME_S, le=MAX_DURATION_S, allow_inf_nan=False, json_schema_extra=unit("s")
+        0.1,
+        ge=MIN_SAMPLE_TIME_S,
+        le=MAX_DURATION_S,
+        allow_inf_nan=False,
+        description="Interval between output samples; at most 200000 samples per run.",
+        json_schema_extra=unit("s"),
     )
     initial_speed_m_s: float | None = Field(
         None,
@@ -141,8 +202,10 @@ class SimulationRequest(Schema):
         description="Released from this heel (roll decay).",
         json_schema_extra=unit("deg"),
     )
-    rudder: RudderCommand
-    steering: SteeringOverride | None = None
+    rudder: RudderCommand = Field(description="Rudder command, selected by `kind`.")
+    steering: SteeringOverride | None = Field(
+        None, description="Steering machine settings for this run (null: the vessel's)."
+    )
     parameters: dict[str, Finite] = Field(default_factory=dict, description="Absolute values, in each unit.")
     parameter_scale: dict[str, Finite] = Field(default_factory=dict, description="Multipliers.")
     model: Literal["nonlinear", "linear"] = Field(
@@ -165,41 +228,110 @@ class SimulationRequest(Schema):
 class Series(Schema):
     """The time histories, one value per sample (absent for a channel the vessel does not have)."""
 
-    surge_m_s: list[float] | None = None
-    sway_m_s: list[float] | None = None
-    speed_m_s: list[float] | None = None
-    roll_rate_deg_s: list[float] | None = None
-    yaw_rate_deg_s: list[float] | None = None
-    heel_deg: list[float] | None = None
-    heading_deg: list[float] | None = None
-    north_m: list[float] | None = None
-    east_m: list[float] | None = None
-    rudder_deg: list[float]
-    rudder_command_deg: list[float]
+    surge_m_s: list[float] | None = Field(
+        None,
+        description="Surge velocity u (body x, forward); one value per sample.",
+        json_schema_extra=unit("m/s"),
+    )
+    sway_m_s: list[float] | None = Field(
+        None,
+        description="Sway velocity v (body y, > 0 to starboard); one value per sample.",
+        json_schema_extra=unit("m/s"),
+    )
+    speed_m_s: list[float] | None = Field(
+        None, description="Speed sqrt(u^2 + v^2); one value per sample.", json_schema_extra=unit("m/s")
+    )
+    roll_rate_deg_s: list[float] | None = Field(
+        None,
+        description="Roll rate p (> 0 rolling starboard side down); one value per sample.",
+        json_schema_extra=unit("deg/s"),
+    )
+    yaw_rate_deg_s: list[float] | None = Field(
+        None,
+        description="Yaw rate r (> 0 turning to starboard); one value per sample.",
+        json_schema_extra=unit("deg/s"),
+    )
+    heel_deg: list[float] | None = Field(
+        None,
+        description="Heel (roll) angle phi (> 0 starboard side down); one value per sample.",
+        json_schema_extra=unit("deg"),
+    )
+    heading_deg: list[float] | None = Field(
+        None,
+        description="Heading psi, unwrapped, 0 at t = 0 (> 0 turned to starboard); one value per sample.",
+        json_schema_extra=unit("deg"),
+    )
+    north_m: list[float] | None = Field(
+        None,
+        description="Position north of the starting point; one value per sample.",
+        json_schema_extra=unit("m"),
+    )
+    east_m: list[float] | None = Field(
+        None,
+        description="Position east of the starting point; one value per sample.",
+        json_schema_extra=unit("m"),
+    )
+    rudder_deg: list[float] = Field(
+        description="Actual rudder angle delta after the steering machine (> 0 turns to port); one value "
+        "per sample.",
+        json_schema_extra=unit("deg"),
+    )
+    rudder_command_deg: list[float] = Field(
+        description="Commanded rudder angle delta_c, before the steering machine's limits; one value per "
+        "sample.",
+        json_schema_extra=unit("deg"),
+    )
 
 
 class Summary(Schema):
-    max_abs_heel_deg: float | None = None
-    final_heading_deg: float | None = None
-    final_yaw_rate_deg_s: float | None = None
-    min_speed_m_s: float | None = None
+    max_abs_heel_deg: float | None = Field(
+        None,
+        description="Largest |heel| over the run (null: no roll channel).",
+        json_schema_extra=unit("deg"),
+    )
+    final_heading_deg: float | None = Field(
+        None,
+        description="Heading (unwrapped) at the last sample (null: no heading channel).",
+        json_schema_extra=unit("deg"),
+    )
+    final_yaw_rate_deg_s: float | None = Field(
+        None,
+        description="Yaw rate at the last sample (null: no yaw channel).",
+        json_schema_extra=unit("deg/s"),
+    )
+    min_speed_m_s: float | None = Field(
+        None, description="Lowest speed over the run (null: no speed channel).", json_schema_extra=unit("m/s")
+    )
 
 
 class SimulationResponse(Schema):
-    vessel: str
-    model: Literal["nonlinear", "linear"]
-    status: Literal["ok", "diverged"]
-    message: str | None = None
-    diverged_at_s: float | None = None
-    time_s: list[float]
-    series: Series
-    summary: Summary
-    compute_ms: float
+    vessel: str = Field(description="Vessel id.")
+    model: Literal["nonlinear", "linear"] = Field(description="Model that was integrated (as requested).")
+    status: Literal["ok", "diverged"] = Field(
+        description="diverged: the run stopped early (non-finite state, capsize or loss of speed)."
+    )
+    message: str | None = Field(None, description="Why and when the run diverged (null when ok).")
+    diverged_at_s: float | None = Field(
+        None, description="Time at which the run stopped (null when ok).", json_schema_extra=unit("s")
+    )
+    time_s: list[float] = Field(
+        description="Sample times from 0 in steps of sample_time_s (to the last valid sample if diverged).",
+        json_schema_extra=unit("s"),
+    )
+    series: Series = Field(description="Time histories, one value per entry of time_s.")
+    summary: Summary = Field(description="Key values of the run.")
+    compute_ms: float = Field(
+        description="Wall-clock time of the computation on the server.", json_schema_extra=unit("ms")
+    )
 
 
 class BatchRequest(Schema):
-    runs: list[SimulationRequest] = Field(min_length=1, max_length=MAX_BATCH_RUNS)
+    runs: list[SimulationRequest] = Field(
+        min_length=1,
+        max_length=MAX_BATCH_RUNS,
+        description="Independent runs; an error in any one rejects the whole batch.",
+    )
 
 
 class BatchResponse(Schema):
-    results: list[SimulationResponse]
+    results: list[SimulationResponse] = Field(description="One response per run, in the order of `runs`.")

@@ -9,8 +9,8 @@ from shared_models.common import Schema, unit
 
 class VesselSummary(Schema):
     id: str = Field(description="Vessel id used in every request.")
-    name: str
-    description: str
+    name: str = Field(description="Human-readable vessel name.")
+    description: str = Field(description="Short description of the vessel and its model.")
     length_m: float = Field(description="Length between perpendiculars.", json_schema_extra=unit("m"))
     nominal_speed_m_s: float = Field(
         description="Nominal (default approach) speed.", json_schema_extra=unit("m/s")
@@ -31,12 +31,22 @@ class ParameterInfo(Schema):
 
 
 class SteeringInfo(Schema):
-    max_angle_deg: float = Field(json_schema_extra=unit("deg"))
-    max_rate_deg_s: float = Field(json_schema_extra=unit("deg/s"))
-    time_constant_s: float = Field(json_schema_extra=unit("s"))
+    max_angle_deg: float = Field(
+        description="Published rudder angle limit delta_max; the command is saturated here.",
+        json_schema_extra=unit("deg"),
+    )
+    max_rate_deg_s: float = Field(
+        description="Published rudder rate limit delta_dot_max.", json_schema_extra=unit("deg/s")
+    )
+    time_constant_s: float = Field(
+        description="Published servo time constant T_delta of the steering machine (gain 1 / T_delta).",
+        json_schema_extra=unit("s"),
+    )
 
 
 class VesselDetail(VesselSummary):
-    parameters: list[ParameterInfo]
-    steering: SteeringInfo
-    references: list[str]
+    parameters: list[ParameterInfo] = Field(description="Every parameter of the model, in table order.")
+    steering: SteeringInfo = Field(
+        description="Published steering machine settings (a simulation's `steering` overrides them)."
+    )
+    references: list[str] = Field(description="Literature the model and its parameters come from.")

@@ -1,0 +1,68 @@
+"""A typed REST client of the RudderLab API, returning ``shared_models`` objects.
+
+The dashboard uses only this to reach the backend, like any other client.
+"""
+
+from __future__ import annotations
+
+import httpx
+
+from shared_models import VesselDetail, VesselSummary
+from shared_models.linearization import LinearizationRequest, LinearizationResponse
+from shared_models.simulation import SimulationRequest, SimulationResponse
+
+
+class ApiError(RuntimeError):
+    """The backend answered with an error (``status`` 4xx/5xx) or could not be reached (``status`` None)."""
+
+    def __init__(self, message: str, status: int | None = None) -> None:
+        super().__init__(message)
+        self.status = status
+
+
+class RudderLabClient:
+    def __init__(
+        self, base_url: str, timeout: float = 30.0, transport: httpx.BaseTransport | None = None
+    ) -> None:
+        self.base_url = base_url.rstrip("/")
+        self._http = httpx.Client(base_url=f"{self.base_url}/api/v1", timeout=timeout, transport=transport)
+
+    def close(self) -> None:
+        self._http.close()
+
+    def _request(self, method: str, path: str, body: object | None = None) -> httpx.Response:
+        try:
+            resp = self._http.request(method, path, json=body)
+        except httpx.TimeoutException:
+            raise ApiError(f"the backend at {self.base_url} did not answer in time") from None
+        except httpx.TransportError as err:
+            raise ApiError(f"the backend at {self.base_url} is unreachable ({type(err).__name__})") from None
+        if resp.status_code >= 400:
+            try:
+                detail = resp.json().get("detail", resp.text)
+            except ValueError:
+                detail = resp.text
+            raise ApiError(f"{resp.status_code}: {detail}", resp.status_code)
+        return resp
+
+    def health(self) -> bool:
+        try:
+            return bool(self._request("GET", "/health").json().get("status") == "ok")
+        except ApiError:
+            return False
+
+    def vessels(self) -> list[VesselSummary]:
+        return [VesselSummary.model_validate(v) for v in self._request("GET", "/vessels").json()]
+
+    def vessel(self, vessel_id: str) -> VesselDetail:
+        return VesselDetail.model_validate_json(self._request("GET", f"/vessels/{vessel_id}").content)
+
+    def simulate(self, request: SimulationRequest) -> SimulationResponse:
+        body = request.model_dump(mode="json", exclude_none=True)
+        return SimulationResponse.model_validate_json(self._request("POST", "/simulations", body).content)
+
+    def linearize(self, request: LinearizationRequest) -> LinearizationResponse:
+        body = request.model_dump(mode="json", exclude_none=True)
+        return LinearizationResponse.model_validate_json(
+            self._request("POST", "/linearizations", body).content
+        )

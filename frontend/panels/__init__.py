@@ -1,0 +1,1 @@
+"""One module per GUI panel; each builds its handles and wires them to the session."""

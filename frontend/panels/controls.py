@@ -1,0 +1,150 @@
+"""Controls: vessel and run, rudder command editor for every kind, steering machine, comparison."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import viser
+
+from frontend.state import KINDS, Settings
+
+
+@dataclass
+class Controls:
+    vessel: viser.GuiDropdownHandle[str]
+    description: viser.GuiMarkdownHandle
+    speed: viser.GuiSliderHandle[float]
+    duration: viser.GuiSliderHandle[float]
+    kind: viser.GuiDropdownHandle[str]
+    angle: viser.GuiSliderHandle[float]
+    start: viser.GuiNumberHandle[float]
+    period: viser.GuiNumberHandle[float]
+    bias: viser.GuiNumberHandle[float]
+    period_start: viser.GuiNumberHandle[float]
+    period_end: viser.GuiNumberHandle[float]
+    heading: viser.GuiNumberHandle[float]
+    first: viser.GuiDropdownHandle[str]
+    series: viser.GuiTextHandle
+    max_angle: viser.GuiNumberHandle[float]
+    max_rate: viser.GuiNumberHandle[float]
+    time_constant: viser.GuiNumberHandle[float]
+    pin: viser.GuiButtonHandle
+    clear_pin: viser.GuiButtonHandle
+    linear: viser.GuiCheckboxHandle
+
+    def inputs(self) -> list[viser.GuiInputHandle[object]]:
+        """Every input whose change re-runs the simulation (not the vessel: that one reloads first)."""
+        return [
+            self.speed,
+            self.duration,
+            self.kind,
+            self.angle,
+            self.start,
+            self.period,
+            self.bias,  # type: ignore[list-item]
+            self.period_start,
+            self.period_end,
+            self.heading,
+            self.first,
+            self.series,
+            self.max_angle,
+            self.max_rate,
+            self.time_constant,
+            self.linear,
+        ]
+
+    def show_fields_for(self, kind: str) -> None:
+        """Only the fields of the chosen command kind are visible."""
+        self.angle.label = {"step": "δ step (deg, + port)", "zigzag": "δ zig-zag (deg)"}.get(
+            kind, "amplitude (deg)"
+        )
+        self.angle.visible = kind != "timeseries"
+        self.start.visible = kind != "timeseries"
+        self.period.visible = self.bias.visible = kind == "sine"
+        self.period_start.visible = self.period_end.visible = kind == "chirp"
+        self.heading.visible = self.first.visible = kind == "zigzag"
+        self.series.visible = kind == "timeseries"
+
+    def read(self, base: Settings, nominal_speed: float, steering: tuple[float, float, float]) -> Settings:
+        """Settings from the controls (the steering fields equal to the vessel's defaults send nothing)."""
+        max_angle, max_rate, tau = steering
+        return Settings(
+            vessel=base.vessel,
+            speed_m_s=None if abs(self.speed.value - nominal_speed) < 1e-9 else float(self.speed.value),
+            duration_s=float(self.duration.value),
+            kind=self.kind.value,  # type: ignore[arg-type]
+            angle_deg=float(self.angle.value),
+            start_s=float(self.start.value),
+            period_s=float(self.period.value),
+            bias_deg=float(self.bias.value),
+            period_start_s=float(self.period_start.value),
+            period_end_s=float(self.period_end.value),
+            heading_deg=float(self.heading.value),
+            first=self.first.value,  # type: ignore[arg-type]
+            series_text=self.series.value,
+            max_angle_deg=None if self.max_angle.value == max_angle else float(self.max_angle.value),
+            max_rate_deg_s=None if self.max_rate.value == max_rate else float(self.max_rate.value),
+            time_constant_s=None if self.time_constant.value == tau else float(self.time_constant.value),
+            edits=base.edits,
+        )
+
+
+def build(gui: viser.GuiApi, vessel_ids: list[str], settings: Settings) -> Controls:
+    with gui.add_folder("Ship and run"):
+        vessel = gui.add_dropdown("Vessel", options=vessel_ids, initial_value=settings.vessel)
+        description = gui.add_markdown("")
+        speed = gui.add_slider("Approach speed (m/s)", min=1.0, max=20.0, step=0.1, initial_value=8.0)
+        duration = gui.add_slider(
+            "Duration (s)", min=10.0, max=1800.0, step=10.0, initial_value=settings.duration_s
+        )
+    with gui.add_folder("Rudder command"):
+        kind = gui.add_dropdown("Kind", options=list(KINDS), initial_value=settings.kind)
+        angle = gui.add_slider(
+            "δ step (deg, + port)", min=-45.0, max=45.0, step=0.5, initial_value=settings.angle_deg
+        )
+        start = gui.add_number("Start (s)", initial_value=settings.start_s, min=0.0, max=7200.0, step=1.0)
+        period = gui.add_number("Period (s)", initial_value=settings.period_s, min=0.5, max=1000.0, step=0.5)
+        bias = gui.add_number("Bias (deg)", initial_value=settings.bias_deg, min=-45.0, max=45.0, step=0.5)
+        period_start = gui.add_number(
+            "Period at start (s)", initial_value=settings.period_start_s, min=0.5, max=1000.0
+        )
+        period_end = gui.add_number(
+            "Period at end (s)", initial_value=settings.period_end_s, min=0.5, max=1000.0
+        )
+        heading = gui.add_number(
+            "Check heading (deg)", initial_value=settings.heading_deg, min=1.0, max=90.0, step=1.0
+        )
+        first = gui.add_dropdown("First to", options=["port", "starboard"], initial_value=settings.first)
+        series = gui.add_text("Points 't deg; t deg'", initial_value=settings.series_text)
+    with gui.add_folder("Steering machine", expand_by_default=False):
+        max_angle = gui.add_number("Max angle (deg)", initial_value=35.0, min=1.0, max=90.0, step=1.0)
+        max_rate = gui.add_number("Max rate (deg/s)", initial_value=4.6, min=0.1, max=100.0, step=0.1)
+        time_constant = gui.add_number("Time constant (s)", initial_value=1.0, min=0.01, max=20.0, step=0.05)
+    with gui.add_folder("Compare"):
+        pin = gui.add_button("Pin as baseline", hint="Keep this run as a grey overlay")
+        clear_pin = gui.add_button("Clear baseline", disabled=True)
+        linear = gui.add_checkbox("Linear model overlay", initial_value=False)
+    controls = Controls(
+        vessel,
+        description,
+        speed,
+        duration,
+        kind,
+        angle,
+        start,
+        period,
+        bias,
+        period_start,
+        period_end,
+        heading,
+        first,
+        series,
+        max_angle,
+        max_rate,
+        time_constant,
+        pin,
+        clear_pin,
+        linear,
+    )
+    controls.show_fields_for(settings.kind)
+    return controls

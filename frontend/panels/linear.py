@@ -1,0 +1,82 @@
+"""Linearisation panel: eigenvalues, roll period and damping beside T0, Nomoto constants, the right-half-plane
+zero warning, Bode plots of roll and heading."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import viser
+import viser.uplot as up
+
+from shared_models.linearization import LinearizationResponse
+
+
+def _c(z: list[float]) -> str:
+    re, im = z
+    return f"{re:.4g}" if abs(im) < 1e-12 else f"{re:.4g} {'+' if im >= 0 else '−'} {abs(im):.4g}j"
+
+
+def summary(lin: LinearizationResponse) -> str:
+    lines = [f"**Linear model about straight running at {lin.speed_m_s:.2f} m/s** ({lin.method})", ""]
+    lines.append("Eigenvalues (1/s): " + ", ".join(_c(e) for e in lin.eigenvalues))
+    unstable = [e for e in lin.eigenvalues if e[0] > 0]
+    if unstable:
+        lines.append(f"  \n⚠ unstable mode(s): {', '.join(_c(e) for e in unstable)} (course unstable)")
+    if lin.roll_mode is not None:
+        rm = lin.roll_mode
+        t0 = f"{rm.period_formula_s:.2f} s" if rm.period_formula_s is not None else "undefined (GM ≤ 0)"
+        lines.append(
+            f"  \nRoll: period **{rm.period_s:.2f} s**, ζ = {rm.damping_ratio:.3f}, "
+            f"ωn = {rm.natural_frequency_rad_s:.3f} rad/s; T0 (P&B 8.1) = {t0}"
+        )
+    if lin.nomoto is not None:
+        n = lin.nomoto
+        lines.append(
+            f"  \nNomoto: K = {n.K_1_s:.4g} 1/s, T1 = {n.T1_s:.3g} s, T2 = {n.T2_s:.3g} s, "
+            f"T3 = {n.T3_s:.3g} s, T = {n.T_s:.3g} s"
+        )
+    if lin.pivot_point_m is not None:
+        lines.append(f"  \nPivot point (Fossen 7.65): {lin.pivot_point_m:.1f} m forward of midships")
+    if lin.transfer_functions.roll.non_minimum_phase:
+        zeros = [_c(z) for z in lin.transfer_functions.roll.zeros if z[0] > 0]
+        lines.append(
+            f"  \n⚠ **Non-minimum-phase roll**: δ → φ has a right-half-plane zero at {', '.join(zeros)}: "
+            "the ship first heels into the turn, then out of it."
+        )
+    if lin.comparison is not None:
+        lines.append(
+            f"  \n{lin.comparison.other_method} vs {lin.method}: max relative difference "
+            f"{lin.comparison.max_relative_difference:.2e}"
+        )
+    return "\n".join(lines)
+
+
+@dataclass
+class LinearPanel:
+    text: viser.GuiMarkdownHandle
+    magnitude: viser.GuiUplotHandle
+    phase: viser.GuiUplotHandle
+
+    def show(self, lin: LinearizationResponse) -> None:
+        self.text.content = summary(lin)
+        fr = lin.frequency_response
+        w = np.asarray(fr.omega_rad_s)
+        self.magnitude.data = (w, np.asarray(fr.roll.magnitude_db), np.asarray(fr.heading.magnitude_db))
+        self.phase.data = (w, np.asarray(fr.roll.phase_deg), np.asarray(fr.heading.phase_deg))
+
+
+def build(gui: viser.GuiApi) -> LinearPanel:
+    text = gui.add_markdown("_Linearising…_")
+    series = (
+        up.Series(label="ω (rad/s)"),
+        up.Series(label="δ→φ", stroke="#1f77b4", width=2),
+        up.Series(label="δ→ψ", stroke="#2ca02c", width=2),
+    )
+    scales = {"x": up.Scale(time=False, distr=3, log=10)}
+    zeros = (np.array([1e-3, 10.0]), np.zeros(2), np.zeros(2))
+    magnitude = gui.add_uplot(
+        data=zeros, series=series, scales=scales, title="Bode magnitude (dB, per rad)", aspect=2.0
+    )
+    phase = gui.add_uplot(data=zeros, series=series, scales=scales, title="Bode phase (deg)", aspect=2.0)
+    return LinearPanel(text, magnitude, phase)

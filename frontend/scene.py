@@ -1,0 +1,245 @@
+"""The 3D scene: a hull generated from the vessel's particulars, rudders, sea, track; frame conventions.
+
+Frames, written down once:
+- the physics uses NED (x north, y east, z down) and body axes x forward, y starboard, z down;
+- viser's world is z-up: world = (north, -east, -down), i.e. x north, y west, z up;
+- the ship's viser body frame is (x forward, y port, z up), origin at midships on the waterline.
+A heading psi (clockwise from north) is then a rotation about world z by -psi, and a heel phi (starboard
+down positive) a rotation about the body x axis by +phi: R = Rz(-psi) Rx(phi).
+
+Geometry functions are pure numpy (testable); :class:`ShipScene` owns one client's scene nodes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import viser
+import viser.transforms as tf
+
+SEA = (24, 78, 120)
+HULL = (178, 34, 34)  # antifouling red below the waterline is drawn by the sea; a red-brown hull reads well
+TOPSIDE = (60, 64, 72)
+DECK = (150, 150, 140)
+
+
+@dataclass(frozen=True)
+class HullShape:
+    length: float
+    beam: float
+    draught: float
+    freeboard: float
+    style: str  # "container" or "naval"
+
+
+def hull_shape(vessel_id: str, length: float, beam: float, draught: float) -> HullShape:
+    style = "container" if "container" in vessel_id else "naval"
+    freeboard = (0.9 if style == "container" else 1.1) * draught
+    return HullShape(length, beam, draught, freeboard, style)
+
+
+def half_breadth(xi: np.ndarray, style: str) -> np.ndarray:
+    """Deck half-breadth / (B/2) along the hull, xi = x / (L/2) in [-1 (stern), 1 (bow)]."""
+    bow_start = 0.3 if style == "container" else 0.1
+    out = np.ones_like(xi)
+    fwd = xi > bow_start
+    out[fwd] = np.clip(1 - ((xi[fwd] - bow_start) / (1 - bow_start)) ** 2, 0.0, 1.0) ** 0.6
+    aft = xi < -0.6
+    out[aft] = 1 - 0.25 * ((-0.6 - xi[aft]) / 0.4) ** 2  # transom at 75 % of the beam
+    return out
+
+
+def hull_mesh(shape: HullShape, n_stations: int = 41, n_ring: int = 17) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (V, 3) and triangle faces (F, 3) of a closed hull in the viser body frame.
+
+    Sections are wall-sided above the waterline and a superellipse below (|y/b|^4 + |z/T|^4 = 1, a
+    U-section with a round bilge); the bow tapers to a raked stem, the stern ends in a transom.
+    """
+    L, half_b, T, F = shape.length, shape.beam / 2, shape.draught, shape.freeboard
+    xi = np.linspace(-1.0, 1.0, n_stations)
+    b = half_b * half_breadth(xi, shape.style)
+    # ring from starboard deck edge, down the starboard side, under the keel, up to the port deck edge
+    s = np.linspace(-1.0, 1.0, n_ring)  # -1 starboard deck, 0 keel, 1 port deck
+    theta = s * math.pi / 2
+    ring_y = np.sin(theta)  # fraction of b
+    depth = np.cos(theta)  # 1 at the keel, 0 at the waterline
+    ring_z = -T * np.abs(depth) ** 0.5  # superellipse-like: full section near the bilge
+    verts = []
+    for i, x in enumerate(xi * L / 2):
+        ys = b[i] * np.sign(ring_y) * np.abs(ring_y) ** 0.5
+        zs = ring_z
+        rake = 0.04 * L * (zs + T) / (T + F) if i == n_stations - 1 else 0.0
+        section = np.column_stack([np.full(n_ring, x) + rake, ys, zs])
+        stem = 0.04 * L if i == n_stations - 1 else 0.0
+        top = np.array([[x + stem, -b[i], F], [x + stem, b[i], F]])
+        verts.append(np.vstack([top[:1], section, top[1:]]))
+    ring = n_ring + 2
+    V = np.vstack(verts)
+    faces = []
+    for i in range(n_stations - 1):
+        a0, b0 = i * ring, (i + 1) * ring
+        for j in range(ring):  # the ring is closed through the deck (last -> first)
+            k = (j + 1) % ring
+            faces.append((a0 + j, b0 + j, b0 + k))
+            faces.append((a0 + j, b0 + k, a0 + k))
+    # transom: a fan from the centroid of the first ring
+    centre = len(V)
+    V = np.vstack([V, V[:ring].mean(axis=0)])
+    faces += [(centre, (j + 1) % ring, j) for j in range(ring)]
+    return V.astype(np.float32), np.array(faces, dtype=np.int32)
+
+
+@dataclass(frozen=True)
+class Box:
+    name: str
+    centre: tuple[float, float, float]
+    size: tuple[float, float, float]
+    color: tuple[int, int, int]
+
+
+def superstructure(shape: HullShape) -> list[Box]:
+    """Deckhouse, containers or mast, scaled to the hull, so the two ships are told apart at a glance."""
+    L, B, F, T = shape.length, shape.beam, shape.freeboard, shape.draught
+    if shape.style == "container":
+        boxes = [Box("bridge", (-0.36 * L, 0.0, F + 1.6 * T), (0.06 * L, 0.92 * B, 3.2 * T), (235, 235, 230))]
+        palette = [(200, 60, 40), (40, 90, 170), (220, 170, 40), (60, 140, 80)]
+        for i, x in enumerate(np.linspace(-0.28, 0.32, 9)):
+            h = 0.7 * T if x < 0.25 else 0.45 * T
+            boxes.append(Box(f"bay{i}", (x * L, 0.0, F + h / 2), (0.055 * L, 0.82 * B, h), palette[i % 4]))
+        return boxes
+    return [
+        Box("deckhouse", (-0.05 * L, 0.0, F + 0.55 * T), (0.32 * L, 0.72 * B, 1.1 * T), (205, 210, 214)),
+        Box("bridge", (0.06 * L, 0.0, F + 1.35 * T), (0.1 * L, 0.6 * B, 0.6 * T), (215, 220, 224)),
+        Box("mast", (0.0, 0.0, F + 2.6 * T), (0.012 * L, 0.012 * L, 2.2 * T), (90, 90, 90)),
+        Box("funnel", (-0.15 * L, 0.0, F + 1.4 * T), (0.07 * L, 0.22 * B, 0.7 * T), (70, 70, 70)),
+        Box("gun", (0.3 * L, 0.0, F + 0.25 * T), (0.05 * L, 0.08 * B, 0.5 * T), (120, 125, 130)),
+    ]
+
+
+def rudder_positions(
+    vessel_id: str, shape: HullShape, parameters: dict[str, float]
+) -> list[tuple[float, float, float]]:
+    """Rudder stock positions (viser body frame): the naval vessel's two at (l_x, -+l_y), else one aft."""
+    if "l_x" in parameters and "l_y" in parameters:
+        x = parameters["l_x"]
+        y = parameters["l_y"]
+        return [(x, y, -0.45 * shape.draught), (x, -y, -0.45 * shape.draught)]  # port (+y), starboard
+    return [(-0.49 * shape.length, 0.0, -0.5 * shape.draught)]
+
+
+def pose(north: float, east: float, psi_rad: float, phi_rad: float) -> tuple[np.ndarray, np.ndarray]:
+    """World position and wxyz of the ship frame for a NED position, heading and heel."""
+    rot = tf.SO3.from_z_radians(-psi_rad) @ tf.SO3.from_x_radians(phi_rad)
+    return np.array([north, -east, 0.0]), rot.wxyz
+
+
+def rudder_wxyz(delta_rad: float) -> np.ndarray:
+    """delta > 0 (a port turn) swings the trailing edge to port (+y): a rotation about z by -delta."""
+    return tf.SO3.from_z_radians(-delta_rad).wxyz
+
+
+class ShipScene:
+    """One client's ship, sea and track."""
+
+    def __init__(self, client: viser.ClientHandle) -> None:
+        self.client = client
+        scene = client.scene
+        half = 20000.0  # a 40 km square of sea: the largest turning circles stay on it
+        sea_v = np.array(
+            [[-half, -half, -0.05], [half, -half, -0.05], [half, half, -0.05], [-half, half, -0.05]]
+        )
+        scene.add_mesh_simple(
+            "/sea_surface",
+            sea_v.astype(np.float32),
+            np.array([[0, 1, 2], [0, 2, 3]], np.int32),
+            color=SEA,
+            side="double",
+            cast_shadow=False,
+            receive_shadow=False,
+        )
+        scene.add_grid(
+            "/sea",
+            width=4000.0,
+            height=4000.0,
+            plane="xy",
+            cell_size=25.0,
+            section_size=250.0,
+            cell_color=(90, 140, 180),
+            section_color=(150, 190, 220),
+            plane_color=SEA,
+            plane_opacity=0.85,
+            infinite_grid=True,
+            fade_distance=3000.0,
+            shadow_opacity=0.0,
+        )
+        scene.add_light_hemisphere(
+            "/sky", sky_color=(200, 220, 255), ground_color=(40, 60, 80), intensity=1.2
+        )
+        self.ship = scene.add_frame("/ship", show_axes=False)
+        self.track = scene.add_line_segments(
+            "/track",
+            points=np.zeros((1, 2, 3), np.float32),
+            colors=(250, 250, 120),
+            thickness=2.0,
+            thickness_units="screen",
+        )
+        self.rudders: list[viser.FrameHandle] = []
+        self.length = 100.0
+
+    def build(self, vessel_id: str, particulars: dict[str, float]) -> None:
+        shape = hull_shape(vessel_id, particulars["L_pp"], particulars["B"], particulars["T"])
+        self.length = shape.length
+        scene = self.client.scene
+        verts, faces = hull_mesh(shape)
+        scene.add_mesh_simple("/ship/hull", verts, faces, color=HULL, side="double", flat_shading=False)
+        deck_z = shape.freeboard + 0.02
+        scene.add_box(
+            "/ship/deck",
+            dimensions=(0.78 * shape.length, 0.9 * shape.beam, 0.04),
+            color=DECK,
+            position=(-0.08 * shape.length, 0.0, deck_z),
+        )
+        for box in superstructure(shape):
+            scene.add_box(f"/ship/{box.name}", dimensions=box.size, color=box.color, position=box.centre)
+        for r in self.rudders:
+            r.remove()
+        self.rudders = []
+        chord, span = 0.025 * shape.length, 0.55 * shape.draught
+        for i, pos in enumerate(rudder_positions(vessel_id, shape, particulars)):
+            frame = scene.add_frame(f"/ship/rudder{i}", show_axes=False, position=pos)
+            scene.add_box(
+                f"/ship/rudder{i}/blade",
+                dimensions=(chord, 0.012 * shape.length + 0.05, span),
+                color=(240, 200, 30),
+                position=(-chord / 2, 0.0, 0.0),
+            )
+            self.rudders.append(frame)
+
+    def update(self, north: float, east: float, psi: float, phi: float, delta: float) -> None:
+        position, wxyz = pose(north, east, psi, phi)
+        self.ship.position = position
+        self.ship.wxyz = wxyz
+        q = rudder_wxyz(delta)
+        for r in self.rudders:
+            r.wxyz = q
+
+    def set_track(self, north: np.ndarray, east: np.ndarray) -> None:
+        """Line segments through the (downsampled) track so far, drawn just above the sea."""
+        if north.size < 2:
+            self.track.points = np.zeros((1, 2, 3), np.float32)
+            return
+        pts = np.column_stack([north, -east, np.full(north.size, 0.3)]).astype(np.float32)
+        self.track.points = np.stack([pts[:-1], pts[1:]], axis=1)
+
+    def follow(self, north: float, east: float, psi: float) -> None:
+        """Camera astern, a little to starboard and above the ship, looking at it."""
+        d = 2.2 * self.length
+        astern = np.array([-math.cos(psi), math.sin(psi)])  # world (x north, y west) of "astern"
+        starboard = np.array([-math.sin(psi), -math.cos(psi)])
+        target = np.array([north, -east, 0.0])
+        offset = d * (0.8 * astern + 0.45 * starboard)
+        cam = self.client.camera
+        cam.look_at = target
+        cam.position = target + np.array([offset[0], offset[1], 0.45 * d])

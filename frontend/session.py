@@ -1,0 +1,448 @@
+"""One browser tab's dashboard: its GUI, scene, state and the threads that keep it live.
+
+Responsiveness: GUI callbacks only put the latest settings into a one-slot queue (a stale request is
+replaced, never run); one worker thread calls the backend and then assigns plot data in one
+``atomic()`` block; an animation thread moves the ship at ~30 Hz from the cached trajectory. Each tab has
+its own Session, so one student's changes never move another's view.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import queue
+import threading
+import time
+from dataclasses import replace
+
+import numpy as np
+import viser
+from pydantic import ValidationError
+
+from frontend.client import ApiError, RudderLabClient
+from frontend.panels import controls as controls_panel
+from frontend.panels import linear as linear_panel
+from frontend.panels import parameters as parameters_panel
+from frontend.panels.plots import Plots, Run, run_from, stride
+from frontend.scene import ShipScene
+from frontend.state import ParameterEdit, Playback, Settings, SettingsError, to_request
+from shared_models import VesselDetail, VesselSummary
+from shared_models.linearization import LinearizationRequest, LinearizationResponse
+from shared_models.simulation import SimulationResponse
+
+DEBOUNCE_S = 0.05  # coalesce a burst of slider updates (the browser sends one per ~50 ms)
+FRAME_S = 1 / 30
+MARKER_EVERY_S = 0.25
+RETRY_S = 2.0
+
+
+def error_text(err: Exception) -> str:
+    if isinstance(err, ValidationError):
+        return "; ".join(f"{'.'.join(str(x) for x in e['loc'])}: {e['msg']}" for e in err.errors()[:3])
+    return str(err)
+
+
+class Session:
+    def __init__(
+        self, client: viser.ClientHandle, api: RudderLabClient, vessels: list[VesselSummary]
+    ) -> None:
+        self.client = client
+        self.api = api
+        self.vessels = {v.id: v for v in vessels}
+        first = "naval_vessel" if "naval_vessel" in self.vessels else next(iter(self.vessels))
+        self.settings = Settings(vessel=first)
+        self.detail: VesselDetail | None = None
+        self.current: SimulationResponse | None = None
+        self.current_run: Run | None = None
+        self.linear_run: Run | None = None
+        self.baseline: Run | None = None
+        self.baseline_label = ""
+        self.linearization: LinearizationResponse | None = None
+        self._lin_key: tuple[object, ...] | None = None
+        self.playback = Playback()
+        self.runs_done = 0
+        self.last_latency_ms: float | None = None
+        self._queue: queue.Queue[tuple[Settings, float]] = queue.Queue(maxsize=1)
+        self._closed = threading.Event()
+        self._lock = threading.Lock()
+        self._error_note: viser.NotificationHandle | None = None
+
+        gui = client.gui
+        client.gui.configure_theme(control_width="large", show_share_button=False, dark_mode=False)
+        gui.add_markdown("## RudderLab\nShip manoeuvring: heel, turn and roll. δ > 0 turns to **port**.")
+        self.status = gui.add_markdown("_Starting…_")
+        self.readout = gui.add_markdown("")
+        with gui.add_folder("Playback"):
+            self.play = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE)
+            self.speed = gui.add_slider(
+                "Speed ×", min=1.0, max=50.0, step=1.0, initial_value=self.playback.speed
+            )
+            self.scrub = gui.add_slider("Time (s)", min=0.0, max=150.0, step=0.1, initial_value=0.0)
+            self.follow = gui.add_checkbox("Camera follows ship", initial_value=True)
+        tabs = gui.add_tab_group()
+        with tabs.add_tab("Run", viser.Icon.ADJUSTMENTS):
+            self.controls = controls_panel.build(gui, list(self.vessels), self.settings)
+            self.params = parameters_panel.build(gui)
+        with tabs.add_tab("Plots", viser.Icon.CHART_LINE):
+            self.plots = Plots(gui)
+        with tabs.add_tab("Linear model", viser.Icon.MATH_FUNCTION):
+            self.linear = linear_panel.build(gui)
+        self.scene = ShipScene(client)
+        self._wire()
+        self._worker = threading.Thread(
+            target=self._work, name=f"rudderlab-worker-{client.client_id}", daemon=True
+        )
+        self._animator = threading.Thread(
+            target=self._animate, name=f"rudderlab-anim-{client.client_id}", daemon=True
+        )
+        self._worker.start()
+        self._animator.start()
+        self.request_run(self.settings)
+
+    # --- wiring ---------------------------------------------------------------------------------------
+
+    def _wire(self) -> None:
+        c = self.controls
+
+        def on_change(event: viser.GuiEvent) -> None:
+            if event.client is None:  # a value set from Python: not the user's change
+                return
+            self.controls.show_fields_for(c.kind.value)
+            self.request_run(self._read())
+
+        for handle in c.inputs():
+            handle.on_update(on_change)
+
+        @c.vessel.on_update
+        def _(event: viser.GuiEvent) -> None:
+            if event.client is None:
+                return
+            self.request_run(Settings(vessel=c.vessel.value))
+
+        @c.pin.on_click
+        def _(_: viser.GuiEvent) -> None:
+            with self._lock:
+                if self.current_run is None:
+                    return
+                self.baseline = self.current_run
+                self.baseline_label = self._describe(self.settings)
+            c.clear_pin.disabled = False
+            self._refresh_plots()
+
+        @c.clear_pin.on_click
+        def _(_: viser.GuiEvent) -> None:
+            with self._lock:
+                self.baseline = None
+            c.clear_pin.disabled = True
+            self._refresh_plots()
+
+        p = self.params
+
+        @p.choice.on_update
+        def _(event: viser.GuiEvent) -> None:
+            if event.client is None or not p.params:
+                return
+            edit = dict(self.settings.edits).get(p.selected().name, ParameterEdit())
+            p.percent.value = edit.percent if edit.absolute is None else 0.0
+            p.absolute.value = edit.absolute if edit.absolute is not None else p.selected().value
+            p.show(self.settings)
+
+        @p.percent.on_update
+        def _(event: viser.GuiEvent) -> None:
+            if event.client is None or not p.params:
+                return
+            self.settings = self.settings.with_edit(
+                p.selected().name, ParameterEdit(percent=float(p.percent.value))
+            )
+            p.show(self.settings)
+            self.request_run(self._read())
+
+        @p.apply_absolute.on_click
+        def _(_: viser.GuiEvent) -> None:
+            if not p.params:
+                return
+            self.settings = self.settings.with_edit(
+                p.selected().name, ParameterEdit(absolute=float(p.absolute.value))
+            )
+            p.percent.value = 0.0
+            p.show(self.settings)
+            self.request_run(self._read())
+
+        @p.reset_one.on_click
+        def _(_: viser.GuiEvent) -> None:
+            if not p.params:
+                return
+            self.settings = self.settings.with_edit(p.selected().name, None)
+            p.percent.value = 0.0
+            p.absolute.value = p.selected().value
+            p.show(self.settings)
+            self.request_run(self._read())
+
+        @p.reset_all.on_click
+        def _(_: viser.GuiEvent) -> None:
+            self.settings = replace(self.settings, edits=())
+            p.percent.value = 0.0
+            if p.params:
+                p.absolute.value = p.selected().value
+                p.show(self.settings)
+            self.request_run(self._read())
+
+        @self.play.on_click
+        def _(_: viser.GuiEvent) -> None:
+            pb = self.playback
+            if not pb.playing and self.current_run is not None and pb.time_s >= self.current_run.time_s[-1]:
+                pb.time_s = 0.0  # play again from the start
+            pb.playing = not pb.playing
+            self._show_play_state()
+
+        @self.speed.on_update
+        def _(_: viser.GuiEvent) -> None:
+            self.playback.speed = float(self.speed.value)
+
+        @self.scrub.on_update
+        def _(event: viser.GuiEvent) -> None:
+            if event.client is None:
+                return
+            self.playback.time_s = float(self.scrub.value)
+            self.playback.playing = False
+            self._show_play_state()
+            self._draw_frame(markers=True)
+
+        @self.follow.on_update
+        def _(_: viser.GuiEvent) -> None:
+            self.playback.follow = bool(self.follow.value)
+
+    def _show_play_state(self) -> None:
+        playing = self.playback.playing
+        self.play.label = "Pause" if playing else "Play"
+        self.play.icon = viser.Icon.PLAYER_PAUSE if playing else viser.Icon.PLAYER_PLAY
+
+    def _read(self) -> Settings:
+        steering = self._steering_defaults()
+        nominal = self.detail.nominal_speed_m_s if self.detail else 8.0
+        return self.controls.read(self.settings, nominal, steering)
+
+    def _steering_defaults(self) -> tuple[float, float, float]:
+        if self.detail is None:
+            return (math.nan, math.nan, math.nan)
+        s = self.detail.steering
+        return (s.max_angle_deg, s.max_rate_deg_s, s.time_constant_s)
+
+    @staticmethod
+    def _describe(s: Settings) -> str:
+        edits = ", ".join(
+            f"{n} {e.percent:+.0f}%" if e.absolute is None else f"{n}={e.absolute:g}" for n, e in s.edits
+        )
+        return f"{s.vessel}, {s.kind} {s.angle_deg:g}°" + (f", {edits}" if edits else "")
+
+    # --- requests -------------------------------------------------------------------------------------
+
+    def request_run(self, settings: Settings) -> None:
+        """Queue ``settings`` for the worker, replacing a request not yet started."""
+        item = (settings, time.perf_counter())
+        while True:
+            try:
+                self._queue.put_nowait(item)
+                return
+            except queue.Full:
+                with contextlib.suppress(queue.Empty):
+                    self._queue.get_nowait()
+
+    def close(self) -> None:
+        self._closed.set()
+
+    def _work(self) -> None:
+        while not self._closed.is_set():
+            try:
+                settings, t_request = self._queue.get(timeout=0.5)
+            except queue.Empty:
+                continue
+            self._closed.wait(DEBOUNCE_S)
+            with contextlib.suppress(queue.Empty):  # a newer change came during the debounce: run that one
+                settings, t_request = self._queue.get_nowait()
+            try:
+                self._run(settings, t_request)
+            except ApiError as err:
+                if err.status is None:
+                    self._unreachable(settings, t_request, str(err))
+                else:
+                    self._notify_error("The backend refused the request", str(err))
+            except (ValidationError, SettingsError) as err:
+                self._notify_error("Check the controls", error_text(err))
+            except Exception as err:  # the dashboard must never die with a tab open
+                self._notify_error("Unexpected error", f"{type(err).__name__}: {err}")
+
+    def _unreachable(self, settings: Settings, t_request: float, message: str) -> None:
+        self._notify_error(
+            "Backend unreachable", f"{message}. Retrying every {RETRY_S:g} s; your last change is kept."
+        )
+        while not self._closed.is_set() and self._queue.empty():
+            if self.api.health():
+                self._clear_error()
+                self.client.add_notification(
+                    "Backend is back", "Re-running your last change.", auto_close_seconds=3
+                )
+                self.request_run(settings)
+                return
+            self._closed.wait(RETRY_S)
+
+    def _notify_error(self, title: str, body: str) -> None:
+        self._clear_error()
+        self._error_note = self.client.add_notification(title, body, color="red", with_close_button=True)
+        self.status.content = f"⚠ **{title}**: {body}"
+
+    def _clear_error(self) -> None:
+        if self._error_note is not None:
+            with contextlib.suppress(Exception):  # the user may have closed it already
+                self._error_note.remove()
+            self._error_note = None
+
+    def _load_vessel(self, vessel_id: str) -> None:
+        detail = self.api.vessel(vessel_id)
+        particulars = {p.name: p.value for p in detail.parameters}
+        self.detail = detail
+        c = self.controls
+        u = detail.nominal_speed_m_s
+        with self.client.atomic():
+            c.vessel.value = vessel_id
+            c.description.content = f"_{detail.description}_  \nL = {detail.length_m:g} m, {detail.dof} DOF"
+            c.speed.min, c.speed.max = round(0.3 * u, 1), round(1.6 * u, 1)
+            c.speed.value = u
+            c.max_angle.value = detail.steering.max_angle_deg
+            c.max_rate.value = detail.steering.max_rate_deg_s
+            c.time_constant.value = detail.steering.time_constant_s
+        self.params.load(detail.parameters)
+        self.params.absolute.value = self.params.selected().value
+        self.params.percent.value = 0.0
+        self.scene.build(vessel_id, particulars)
+        self.baseline = None
+        c.clear_pin.disabled = True
+
+    def _run(self, settings: Settings, t_request: float) -> None:
+        self.status.content = "_Simulating…_"
+        if self.detail is None or settings.vessel != self.detail.id:
+            self._load_vessel(settings.vessel)
+            settings = Settings(
+                vessel=settings.vessel,
+                duration_s=settings.duration_s,
+                kind=settings.kind,
+                angle_deg=settings.angle_deg,
+            )
+            self.settings = settings
+            self.params.show(settings)
+        request = to_request(settings)
+        result = self.api.simulate(request)
+        linear_result = None
+        if self.controls.linear.value:
+            linear_result = self.api.simulate(to_request(settings, model="linear"))
+        lin_key = (settings.vessel, settings.speed_m_s, settings.edits)
+        linearization = self.linearization
+        if lin_key != self._lin_key:
+            linearization = self.api.linearize(
+                LinearizationRequest(
+                    vessel=settings.vessel,
+                    speed_m_s=settings.speed_m_s,
+                    parameters=request.parameters,
+                    parameter_scale=request.parameter_scale,
+                )
+            )
+        if not self._queue.empty():
+            return  # a newer change is waiting: do not show this stale result
+        current = run_from(result.time_s, result.series.model_dump())
+        with self._lock:
+            self.settings = settings
+            self.current = result
+            self.current_run = current
+            self.linear_run = (
+                run_from(linear_result.time_s, linear_result.series.model_dump()) if linear_result else None
+            )
+            self.linearization = linearization
+            self._lin_key = lin_key
+            self.playback.time_s = 0.0
+            self.playback.playing = True
+            self.runs_done += 1
+        self._clear_error()
+        note = (
+            ""
+            if result.status == "ok"
+            else f" ⚠ **diverged** at {result.diverged_at_s:.1f} s: {result.message}"
+        )
+        latency = 1e3 * (time.perf_counter() - t_request)
+        self.last_latency_ms = latency
+        with self.client.atomic():
+            self.scrub.max = float(result.time_s[-1]) if result.time_s else 1.0
+            self.scrub.value = 0.0
+            self.plots.show(current, self.baseline, self.linear_run, 0.0)
+            self.status.content = (
+                f"Run {self.runs_done}: {self._describe(settings)} — {result.status}, "
+                f"{len(result.time_s)} samples, backend {result.compute_ms:.1f} ms, "
+                f"round trip {latency:.0f} ms{note}"
+            )
+        self._show_play_state()
+        self.plots.show_track(current, self.baseline, self.linear_run, 0.0)
+        if linearization is not None:
+            self.linear.show(linearization)
+
+    def _refresh_plots(self) -> None:
+        with self._lock:
+            current, baseline, linear = self.current_run, self.baseline, self.linear_run
+        if current is None:
+            return
+        self.plots.show(current, baseline, linear, self.playback.time_s)
+        self.plots.show_track(current, baseline, linear, self.playback.time_s)
+
+    # --- animation ------------------------------------------------------------------------------------
+
+    def _animate(self) -> None:
+        last = time.perf_counter()
+        last_marker = 0.0
+        while not self._closed.is_set():
+            now = time.perf_counter()
+            dt, last = now - last, now
+            run = self.current_run
+            pb = self.playback
+            if run is not None and run.time_s.size and pb.playing:
+                pb.time_s = min(pb.time_s + dt * pb.speed, float(run.time_s[-1]))
+                if pb.time_s >= run.time_s[-1]:
+                    pb.playing = False
+                    self._show_play_state()
+                markers = now - last_marker >= MARKER_EVERY_S
+                if markers:
+                    last_marker = now
+                self._draw_frame(markers=markers)
+            self._closed.wait(max(0.0, FRAME_S - (time.perf_counter() - now)))
+
+    def _draw_frame(self, markers: bool) -> None:
+        with self._lock:
+            run = self.current_run
+            baseline, linear = self.baseline, self.linear_run
+        if run is None or not run.time_s.size:
+            return
+        t = self.playback.time_s
+        s = run.series
+        i = int(np.clip(np.searchsorted(run.time_s, t), 0, run.time_s.size - 1))
+
+        def at(name: str) -> float:
+            return float(np.interp(t, run.time_s, s[name])) if name in s else 0.0
+
+        north, east = at("north_m"), at("east_m")
+        psi, phi = math.radians(at("heading_deg")), math.radians(at("heel_deg"))
+        with self.client.atomic():
+            self.scene.update(north, east, psi, phi, math.radians(at("rudder_deg")))
+            k = stride(i + 1, 600)
+            if "north_m" in s:
+                self.scene.set_track(
+                    np.append(s["north_m"][: i + 1 : k], north), np.append(s["east_m"][: i + 1 : k], east)
+                )
+            if self.playback.follow:
+                self.scene.follow(north, east, psi)
+            self.scrub.value = round(t, 1)
+            self.readout.content = (
+                f"t = **{t:.1f} s** | heel **{at('heel_deg'):+.2f}°** | "
+                f"heading **{at('heading_deg'):+.1f}°** | "
+                f"p {at('roll_rate_deg_s'):+.2f}°/s | r {at('yaw_rate_deg_s'):+.3f}°/s | "
+                f"U {at('speed_m_s'):.2f} m/s | "
+                f"δ {at('rudder_deg'):+.1f}° (cmd {at('rudder_command_deg'):+.1f}°)"
+            )
+        if markers:
+            self.plots.show(run, baseline, linear, t)
