@@ -131,19 +131,19 @@ def rudder_positions(
 
 def pose(north: float, east: float, psi_rad: float, phi_rad: float) -> tuple[np.ndarray, np.ndarray]:
     """World position and wxyz of the ship frame for a NED position, heading and heel."""
-    rot = tf.SO3.from_z_radians(-psi_rad) @ tf.SO3.from_x_radians(phi_rad)
-    return np.array([north, -east, 0.0]), rot.wxyz
+    rot = tf.SO3.from_z_radians(-float(psi_rad)) @ tf.SO3.from_x_radians(float(phi_rad))
+    return np.array([north, -east, 0.0], dtype=float), rot.wxyz
 
 
 def rudder_wxyz(delta_rad: float) -> np.ndarray:
     """delta > 0 (a port turn) swings the trailing edge to port (+y): a rotation about z by -delta."""
-    return tf.SO3.from_z_radians(-delta_rad).wxyz
+    return tf.SO3.from_z_radians(-float(delta_rad)).wxyz
 
 
 class ShipScene:
     """One client's ship, sea and track."""
 
-    def __init__(self, client: viser.ClientHandle) -> None:
+    def __init__(self, client: viser.ClientHandle | viser.ViserServer) -> None:
         self.client = client
         scene = client.scene
         half = 20000.0  # a 40 km square of sea: the largest turning circles stay on it
@@ -240,6 +240,8 @@ class ShipScene:
         starboard = np.array([-math.sin(psi), -math.cos(psi)])
         target = np.array([north, -east, 0.0])
         offset = d * (0.8 * astern + 0.45 * starboard)
-        cam = self.client.camera
+        cam = getattr(self.client, "camera", None)  # a ViserServer (headless tests) has no camera
+        if cam is None:
+            return
         cam.look_at = target
         cam.position = target + np.array([offset[0], offset[1], 0.45 * d])

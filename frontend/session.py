@@ -13,6 +13,7 @@ import math
 import queue
 import threading
 import time
+from collections.abc import Iterator
 from dataclasses import replace
 
 import numpy as np
@@ -44,12 +45,17 @@ def error_text(err: Exception) -> str:
 
 class Session:
     def __init__(
-        self, client: viser.ClientHandle, api: RudderLabClient, vessels: list[VesselSummary]
+        self,
+        client: viser.ClientHandle | viser.ViserServer,
+        api: RudderLabClient,
+        vessels: list[VesselSummary],
     ) -> None:
         self.client = client
         self.api = api
         self.vessels = {v.id: v for v in vessels}
-        first = "naval_vessel" if "naval_vessel" in self.vessels else next(iter(self.vessels))
+        first = (
+            "naval_vessel" if "naval_vessel" in self.vessels or not self.vessels else next(iter(self.vessels))
+        )
         self.settings = Settings(vessel=first)
         self.detail: VesselDetail | None = None
         self.current: SimulationResponse | None = None
@@ -66,6 +72,10 @@ class Session:
         self._closed = threading.Event()
         self._lock = threading.Lock()
         self._error_note: viser.NotificationHandle | None = None
+        self._quiet = threading.local()
+        self.notifications: list[tuple[str, str]] = []  # (title, body), newest last, for the tests
+        self.changed = threading.Condition()  # notified after every finished run or error (tests wait on it)
+        self.client_id = int(getattr(client, "client_id", 0))
 
         gui = client.gui
         client.gui.configure_theme(control_width="large", show_share_button=False, dark_mode=False)
@@ -81,7 +91,7 @@ class Session:
             self.follow = gui.add_checkbox("Camera follows ship", initial_value=True)
         tabs = gui.add_tab_group()
         with tabs.add_tab("Run", viser.Icon.ADJUSTMENTS):
-            self.controls = controls_panel.build(gui, list(self.vessels), self.settings)
+            self.controls = controls_panel.build(gui, list(self.vessels) or [first], self.settings)
             self.params = parameters_panel.build(gui)
         with tabs.add_tab("Plots", viser.Icon.CHART_LINE):
             self.plots = Plots(gui)
@@ -90,10 +100,10 @@ class Session:
         self.scene = ShipScene(client)
         self._wire()
         self._worker = threading.Thread(
-            target=self._work, name=f"rudderlab-worker-{client.client_id}", daemon=True
+            target=self._work, name=f"rudderlab-worker-{self.client_id}", daemon=True
         )
         self._animator = threading.Thread(
-            target=self._animate, name=f"rudderlab-anim-{client.client_id}", daemon=True
+            target=self._animate, name=f"rudderlab-anim-{self.client_id}", daemon=True
         )
         self._worker.start()
         self._animator.start()
@@ -105,7 +115,7 @@ class Session:
         c = self.controls
 
         def on_change(event: viser.GuiEvent) -> None:
-            if event.client is None:  # a value set from Python: not the user's change
+            if self._is_quiet():  # a value the session set itself, not the user's change
                 return
             self.controls.show_fields_for(c.kind.value)
             self.request_run(self._read())
@@ -115,7 +125,7 @@ class Session:
 
         @c.vessel.on_update
         def _(event: viser.GuiEvent) -> None:
-            if event.client is None:
+            if self._is_quiet():
                 return
             self.request_run(Settings(vessel=c.vessel.value))
 
@@ -140,16 +150,17 @@ class Session:
 
         @p.choice.on_update
         def _(event: viser.GuiEvent) -> None:
-            if event.client is None or not p.params:
+            if self._is_quiet() or not p.params:
                 return
             edit = dict(self.settings.edits).get(p.selected().name, ParameterEdit())
-            p.percent.value = edit.percent if edit.absolute is None else 0.0
-            p.absolute.value = edit.absolute if edit.absolute is not None else p.selected().value
+            with self._quietly():
+                p.percent.value = edit.percent if edit.absolute is None else 0.0
+                p.absolute.value = edit.absolute if edit.absolute is not None else p.selected().value
             p.show(self.settings)
 
         @p.percent.on_update
         def _(event: viser.GuiEvent) -> None:
-            if event.client is None or not p.params:
+            if self._is_quiet() or not p.params:
                 return
             self.settings = self.settings.with_edit(
                 p.selected().name, ParameterEdit(percent=float(p.percent.value))
@@ -164,7 +175,8 @@ class Session:
             self.settings = self.settings.with_edit(
                 p.selected().name, ParameterEdit(absolute=float(p.absolute.value))
             )
-            p.percent.value = 0.0
+            with self._quietly():
+                p.percent.value = 0.0
             p.show(self.settings)
             self.request_run(self._read())
 
@@ -173,17 +185,20 @@ class Session:
             if not p.params:
                 return
             self.settings = self.settings.with_edit(p.selected().name, None)
-            p.percent.value = 0.0
-            p.absolute.value = p.selected().value
+            with self._quietly():
+                p.percent.value = 0.0
+                p.absolute.value = p.selected().value
             p.show(self.settings)
             self.request_run(self._read())
 
         @p.reset_all.on_click
         def _(_: viser.GuiEvent) -> None:
             self.settings = replace(self.settings, edits=())
-            p.percent.value = 0.0
+            with self._quietly():
+                p.percent.value = 0.0
+                if p.params:
+                    p.absolute.value = p.selected().value
             if p.params:
-                p.absolute.value = p.selected().value
                 p.show(self.settings)
             self.request_run(self._read())
 
@@ -201,7 +216,7 @@ class Session:
 
         @self.scrub.on_update
         def _(event: viser.GuiEvent) -> None:
-            if event.client is None:
+            if self._is_quiet():
                 return
             self.playback.time_s = float(self.scrub.value)
             self.playback.playing = False
@@ -211,6 +226,19 @@ class Session:
         @self.follow.on_update
         def _(_: viser.GuiEvent) -> None:
             self.playback.follow = bool(self.follow.value)
+
+    def _is_quiet(self) -> bool:
+        return bool(getattr(self._quiet, "on", False))
+
+    @contextlib.contextmanager
+    def _quietly(self) -> Iterator[None]:
+        """Values set inside are the session's own: their callbacks must not re-run anything."""
+        before = self._is_quiet()
+        self._quiet.on = True
+        try:
+            yield
+        finally:
+            self._quiet.on = before
 
     def _show_play_state(self) -> None:
         playing = self.playback.playing
@@ -271,6 +299,8 @@ class Session:
                 self._notify_error("Check the controls", error_text(err))
             except Exception as err:  # the dashboard must never die with a tab open
                 self._notify_error("Unexpected error", f"{type(err).__name__}: {err}")
+            with self.changed:
+                self.changed.notify_all()
 
     def _unreachable(self, settings: Settings, t_request: float, message: str) -> None:
         self._notify_error(
@@ -279,16 +309,19 @@ class Session:
         while not self._closed.is_set() and self._queue.empty():
             if self.api.health():
                 self._clear_error()
-                self.client.add_notification(
-                    "Backend is back", "Re-running your last change.", auto_close_seconds=3
-                )
+                self._notify("Backend is back", "Re-running your last change.", auto_close_seconds=3)
                 self.request_run(settings)
                 return
             self._closed.wait(RETRY_S)
 
+    def _notify(self, title: str, body: str, **kw: object) -> viser.NotificationHandle | None:
+        self.notifications.append((title, body))
+        add = getattr(self.client, "add_notification", None)  # a ViserServer in headless tests has none
+        return add(title, body, **kw) if add is not None else None
+
     def _notify_error(self, title: str, body: str) -> None:
         self._clear_error()
-        self._error_note = self.client.add_notification(title, body, color="red", with_close_button=True)
+        self._error_note = self._notify(title, body, color="red", with_close_button=True)
         self.status.content = f"⚠ **{title}**: {body}"
 
     def _clear_error(self) -> None:
@@ -303,7 +336,7 @@ class Session:
         self.detail = detail
         c = self.controls
         u = detail.nominal_speed_m_s
-        with self.client.atomic():
+        with self._quietly(), self.client.atomic():
             c.vessel.value = vessel_id
             c.description.content = f"_{detail.description}_  \nL = {detail.length_m:g} m, {detail.dof} DOF"
             c.speed.min, c.speed.max = round(0.3 * u, 1), round(1.6 * u, 1)
@@ -311,9 +344,10 @@ class Session:
             c.max_angle.value = detail.steering.max_angle_deg
             c.max_rate.value = detail.steering.max_rate_deg_s
             c.time_constant.value = detail.steering.time_constant_s
-        self.params.load(detail.parameters)
-        self.params.absolute.value = self.params.selected().value
-        self.params.percent.value = 0.0
+        with self._quietly():
+            self.params.load(detail.parameters)
+            self.params.absolute.value = self.params.selected().value
+            self.params.percent.value = 0.0
         self.scene.build(vessel_id, particulars)
         self.baseline = None
         c.clear_pin.disabled = True
@@ -369,7 +403,7 @@ class Session:
         )
         latency = 1e3 * (time.perf_counter() - t_request)
         self.last_latency_ms = latency
-        with self.client.atomic():
+        with self._quietly(), self.client.atomic():
             self.scrub.max = float(result.time_s[-1]) if result.time_s else 1.0
             self.scrub.value = 0.0
             self.plots.show(current, self.baseline, self.linear_run, 0.0)
@@ -427,7 +461,7 @@ class Session:
 
         north, east = at("north_m"), at("east_m")
         psi, phi = math.radians(at("heading_deg")), math.radians(at("heel_deg"))
-        with self.client.atomic():
+        with self._quietly(), self.client.atomic():
             self.scene.update(north, east, psi, phi, math.radians(at("rudder_deg")))
             k = stride(i + 1, 600)
             if "north_m" in s:

@@ -1,0 +1,121 @@
+"""The dashboard session driven by setting GUI values (no browser), against the real backend."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from collections.abc import Callable, Iterator
+
+import numpy as np
+import pytest
+import viser
+
+from frontend.client import RudderLabClient
+from frontend.session import Session
+from tests.conftest import free_port
+
+
+def wait_for(session: Session, condition: Callable[[], bool], timeout: float = 60.0) -> None:
+    with session.changed:
+        assert session.changed.wait_for(condition, timeout=timeout), "condition not reached"
+
+
+@pytest.fixture
+def session(api_url: str) -> Iterator[Session]:
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    api = RudderLabClient(api_url)
+    s = Session(server, api, api.vessels())
+    wait_for(s, lambda: s.runs_done >= 1)
+    yield s
+    s.close()
+    server.stop()
+    api.close()
+
+
+def test_first_run_fills_plots_scene_and_linear_panel(session: Session) -> None:
+    assert session.current is not None and session.current.vessel == "naval_vessel"
+    heel = session.plots.uplots["heel"].data
+    assert len(heel) == 5 and heel[0].size > 100 and np.nanmax(np.abs(heel[1])) > 1.0  # degrees of heel
+    assert (
+        session.linearization is not None and session.linearization.transfer_functions.roll.non_minimum_phase
+    )
+    assert "Non-minimum-phase" in session.linear.text.content
+    assert session.scrub.max == pytest.approx(150.0)
+
+
+def test_rudder_angle_change_reruns(session: Session) -> None:
+    before = session.current
+    assert before is not None
+    r10 = before.series.yaw_rate_deg_s[-1]
+    session.controls.angle.value = 20.0  # as the user moving the slider
+    wait_for(session, lambda: session.runs_done >= 2)
+    assert session.current is not None
+    r20 = session.current.series.yaw_rate_deg_s[-1]
+    assert r20 < r10 < 0 and session.current.series.rudder_command_deg[-1] == 20.0
+    assert session.plots.uplots["yaw_rate"].data[1][-1] == pytest.approx(r20)
+
+
+def test_vessel_change_loads_its_parameters_and_speed(session: Session) -> None:
+    session.controls.vessel.value = "container_rpmm"
+    wait_for(session, lambda: session.current is not None and session.current.vessel == "container_rpmm")
+    assert session.detail is not None and session.detail.id == "container_rpmm"
+    assert session.controls.speed.value == pytest.approx(12.7)
+    assert session.controls.max_rate.value == pytest.approx(4.6)
+    assert "Y_v|v|" in session.params.params
+    assert session.settings.edits == ()
+
+
+def test_parameter_change_by_percent_and_reset(session: Session) -> None:
+    p = session.params
+    p.choice.value = next(lbl for lbl, name in p.by_label.items() if name == "N_|u|r")
+    base = session.current.series.yaw_rate_deg_s[-1]  # type: ignore[union-attr]
+    p.percent.value = 50.0
+    wait_for(session, lambda: session.runs_done >= 2)
+    assert dict(session.settings.edits)["N_|u|r"].percent == 50.0
+    changed = session.current.series.yaw_rate_deg_s[-1]  # type: ignore[union-attr]
+    assert abs(changed) < abs(base)  # more yaw damping, a slower turn
+    assert "N_|u|r" in p.changed.content and "+50 %" in p.changed.content
+    p.percent.value = 0.0
+    wait_for(session, lambda: session.runs_done >= 3)
+    assert session.settings.edits == ()
+    assert session.current.series.yaw_rate_deg_s[-1] == pytest.approx(base)  # type: ignore[union-attr]
+
+
+def test_linear_overlay_and_bad_controls(session: Session) -> None:
+    session.controls.linear.value = True
+    wait_for(session, lambda: session.linear_run is not None)
+    lin = session.plots.uplots["heel"].data[3]
+    assert np.isfinite(lin).sum() > 100
+    session.controls.kind.value = "timeseries"
+    session.controls.series.value = "0 0; 5"
+    wait_for(session, lambda: any(t == "Check the controls" for t, _ in session.notifications))
+    assert "point 2" in session.notifications[-1][1]
+    session.controls.kind.value = "chirp"
+    session.controls.start.value = 500.0  # after the end of the 150 s run: the backend refuses
+    wait_for(session, lambda: any(t == "The backend refused the request" for t, _ in session.notifications))
+    assert "start_s" in session.notifications[-1][1]
+
+
+def test_backend_down_then_back(tmp_path: object) -> None:
+    port = free_port()
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    api = RudderLabClient(f"http://127.0.0.1:{port}", timeout=10.0)
+    s = Session(server, api, [])
+    backend = None
+    try:
+        wait_for(s, lambda: any(t == "Backend unreachable" for t, _ in s.notifications), timeout=30)
+        assert s.runs_done == 0 and "unreachable" in s.status.content
+        backend = subprocess.Popen(
+            [sys.executable, "-m", "backend", "--port", str(port)],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        wait_for(s, lambda: s.runs_done >= 1, timeout=90)
+        assert any(t == "Backend is back" for t, _ in s.notifications)
+        assert s.current is not None and s.current.status == "ok"
+    finally:
+        s.close()
+        server.stop()
+        if backend is not None:
+            backend.terminate()
+            backend.wait(timeout=10)

@@ -1,0 +1,105 @@
+"""Dashboard logic without a browser: settings -> requests, plot data, hull geometry, frames."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from frontend import scene
+from frontend.panels import plots
+from frontend.state import ParameterEdit, Settings, SettingsError, overrides, parse_series, to_request
+
+
+def test_to_request_every_kind() -> None:
+    s = Settings(vessel="naval_vessel", angle_deg=15.0)
+    assert to_request(s).rudder.model_dump() == {"kind": "step", "angle_deg": 15.0, "start_s": 0.0}
+    chirp = to_request(Settings(kind="chirp", angle_deg=5, period_start_s=10, period_end_s=6)).rudder
+    assert chirp.kind == "chirp" and chirp.period_end_s == 6
+    zz = to_request(Settings(kind="zigzag", angle_deg=-20, heading_deg=20, first="starboard")).rudder
+    assert zz.kind == "zigzag" and zz.angle_deg == 20 and zz.first == "starboard"
+    ts = to_request(Settings(kind="timeseries", series_text="0 0; 5, 10\n20 -5")).rudder
+    assert ts.kind == "timeseries" and ts.time_s == [0, 5, 20] and ts.angle_deg == [0, 10, -5]
+    sine = to_request(Settings(kind="sine", angle_deg=5, period_s=12, bias_deg=1)).rudder
+    assert sine.kind == "sine" and sine.period_s == 12
+
+
+def test_parse_series_names_the_bad_point() -> None:
+    with pytest.raises(SettingsError, match="point 2"):
+        parse_series("0 0; 5")
+    with pytest.raises(SettingsError, match="at least one"):
+        parse_series(" ; ")
+
+
+def test_parameter_edits_become_scales_or_values() -> None:
+    s = Settings().with_edit("N_|u|r", ParameterEdit(percent=50)).with_edit("GM", ParameterEdit(absolute=0.5))
+    absolute, scale = overrides(s)
+    assert absolute == {"GM": 0.5} and scale == {"N_|u|r": 1.5}
+    s = s.with_edit("N_|u|r", ParameterEdit(percent=0))  # back to 0 %: the edit disappears
+    assert dict(s.edits) == {"GM": ParameterEdit(absolute=0.5)}
+    req = to_request(s)
+    assert req.parameters == {"GM": 0.5} and req.parameter_scale == {}
+
+
+def test_steering_fields_only_sent_when_changed() -> None:
+    assert to_request(Settings()).steering is None
+    req = to_request(Settings(max_rate_deg_s=5.0))
+    assert (
+        req.steering is not None and req.steering.max_rate_deg_s == 5.0 and req.steering.max_angle_deg is None
+    )
+
+
+def test_hull_mesh_has_the_particulars() -> None:
+    for vessel_id, (L, B, T) in {
+        "naval_vessel": (48.0, 8.6, 2.2),
+        "container_rpmm": (230.66, 32.0, 10.7),
+    }.items():
+        shape = scene.hull_shape(vessel_id, L, B, T)
+        v, f = scene.hull_mesh(shape)
+        assert f.max() < len(v) and f.min() >= 0
+        assert v[:, 0].min() == pytest.approx(-L / 2, rel=1e-6)  # transom
+        assert L / 2 <= v[:, 0].max() <= 0.55 * L  # the raked stem overhangs the forward perpendicular
+        assert np.ptp(v[:, 1]) == pytest.approx(B, rel=1e-6)
+        assert v[:, 2].min() == pytest.approx(-T, rel=1e-6)
+        assert v[:, 2].max() == pytest.approx(shape.freeboard, rel=1e-6)
+        # the bow is fine: at 95 % of the half length the hull is much narrower than amidships
+        bow = np.abs(v[np.abs(v[:, 0] - 0.45 * L) < 0.02 * L, 1]).max()
+        assert bow < 0.5 * B / 2
+    assert {b.name for b in scene.superstructure(scene.hull_shape("container_rpmm", 230, 32, 10))} > {
+        "bridge"
+    }
+
+
+def test_pose_follows_ned_conventions() -> None:
+    # heading 90 deg (east) at 100 m east: viser world y is west, so y = -100 and the bow points to -y
+    pos, wxyz = scene.pose(0.0, 100.0, math.pi / 2, 0.0)
+    assert np.allclose(pos, [0, -100, 0])
+    import viser.transforms as tf
+
+    bow = tf.SO3(wxyz) @ np.array([1.0, 0.0, 0.0])
+    assert np.allclose(bow, [0, -1, 0], atol=1e-12)
+    # heel +10 deg: starboard (viser body -y) goes down
+    _, wxyz = scene.pose(0, 0, 0, math.radians(10))
+    starboard = tf.SO3(wxyz) @ np.array([0.0, -1.0, 0.0])
+    assert starboard[2] < 0
+    # rudder +10 deg (port turn): the trailing edge (aft, -x) swings to port (+y)
+    trailing = tf.SO3(scene.rudder_wxyz(math.radians(10))) @ np.array([-1.0, 0.0, 0.0])
+    assert trailing[1] > 0
+
+
+def test_plot_data_with_overlays_and_marker() -> None:
+    t = np.arange(0, 150.01, 0.1)
+    cur = plots.Run(t, {"heel_deg": np.sin(t), "speed_m_s": np.full(t.size, 8.0)})
+    base = plots.Run(t[:500], {"heel_deg": np.cos(t[:500])})
+    data = plots.plot_data(cur, base, None, "heel", 42.0)
+    tt, heel, b, lin, marker = data
+    assert tt.size <= plots.MAX_POINTS and heel.size == tt.size
+    assert np.all(np.isnan(lin)) and np.isfinite(b[tt < 49.9]).all() and np.isnan(b[tt > 50]).all()
+    assert np.count_nonzero(np.isfinite(marker)) == 1 and tt[np.isfinite(marker)][0] == pytest.approx(
+        42, abs=0.2
+    )
+    lo, hi = plots.y_range(data)
+    assert lo < -1 + 1e-9 < 1 - 1e-9 < hi  # covers sin and cos, ignores NaN
+    fig = plots.track_figure(plots.Run(t, {"north_m": t, "east_m": -t}), None, None, 10.0)
+    assert fig.layout.yaxis.scaleanchor == "x"
