@@ -23,6 +23,9 @@ SEA = (24, 78, 120)
 HULL = (178, 34, 34)  # antifouling red below the waterline is drawn by the sea; a red-brown hull reads well
 TOPSIDE = (60, 64, 72)
 DECK = (150, 150, 140)
+# Shadow maps are the costliest part of a frame in software WebGL (SwiftShader), and a ship on a flat sea
+# gains little from them: every node is added without.
+NO_SHADOW: dict[str, bool] = {"cast_shadow": False, "receive_shadow": False}
 
 
 @dataclass(frozen=True)
@@ -159,20 +162,17 @@ class ShipScene:
             cast_shadow=False,
             receive_shadow=False,
         )
-        scene.add_grid(
-            "/sea",
-            width=4000.0,
-            height=4000.0,
-            plane="xy",
-            cell_size=25.0,
-            section_size=250.0,
-            cell_color=(90, 140, 180),
-            section_color=(150, 190, 220),
-            plane_color=SEA,
-            plane_opacity=0.85,
-            infinite_grid=True,
-            fade_distance=3000.0,
-            shadow_opacity=0.0,
+        # grid lines every 250 m as plain line segments: viser's shader grid draws over the hull in
+        # software WebGL, line segments are depth-tested like everything else
+        ticks = np.arange(-10000.0, 10000.1, 250.0)
+        lines = [[(x, -10000.0, 0.0), (x, 10000.0, 0.0)] for x in ticks]
+        lines += [[(-10000.0, y, 0.0), (10000.0, y, 0.0)] for y in ticks]
+        scene.add_line_segments(
+            "/sea_grid",
+            points=np.array(lines, np.float32),
+            colors=(120, 170, 210),
+            thickness=1.0,
+            thickness_units="screen",
         )
         scene.add_light_hemisphere(
             "/sky", sky_color=(200, 220, 255), ground_color=(40, 60, 80), intensity=1.2
@@ -193,16 +193,19 @@ class ShipScene:
         self.length = shape.length
         scene = self.client.scene
         verts, faces = hull_mesh(shape)
-        scene.add_mesh_simple("/ship/hull", verts, faces, color=HULL, side="double", flat_shading=False)
+        scene.add_mesh_simple("/ship/hull", verts, faces, color=HULL, side="double", **NO_SHADOW)
         deck_z = shape.freeboard + 0.02
         scene.add_box(
             "/ship/deck",
             dimensions=(0.78 * shape.length, 0.9 * shape.beam, 0.04),
             color=DECK,
             position=(-0.08 * shape.length, 0.0, deck_z),
+            **NO_SHADOW,
         )
         for box in superstructure(shape):
-            scene.add_box(f"/ship/{box.name}", dimensions=box.size, color=box.color, position=box.centre)
+            scene.add_box(
+                f"/ship/{box.name}", dimensions=box.size, color=box.color, position=box.centre, **NO_SHADOW
+            )
         for r in self.rudders:
             r.remove()
         self.rudders = []
@@ -214,6 +217,7 @@ class ShipScene:
                 dimensions=(chord, 0.012 * shape.length + 0.05, span),
                 color=(240, 200, 30),
                 position=(-chord / 2, 0.0, 0.0),
+                **NO_SHADOW,
             )
             self.rudders.append(frame)
 

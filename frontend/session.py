@@ -33,7 +33,8 @@ from shared_models.simulation import SimulationResponse
 
 DEBOUNCE_S = 0.05  # coalesce a burst of slider updates (the browser sends one per ~50 ms)
 FRAME_S = 1 / 30
-MARKER_EVERY_S = 0.25
+MARKER_EVERY_S = 0.5  # plot markers: each update re-sends every plot's data
+READOUT_EVERY_S = 0.1  # text readout and scrubber: a React re-render of the panel each time
 RETRY_S = 2.0
 
 
@@ -429,7 +430,7 @@ class Session:
 
     def _animate(self) -> None:
         last = time.perf_counter()
-        last_marker = 0.0
+        last_marker = last_text = 0.0
         while not self._closed.is_set():
             now = time.perf_counter()
             dt, last = now - last, now
@@ -441,12 +442,17 @@ class Session:
                     pb.playing = False
                     self._show_play_state()
                 markers = now - last_marker >= MARKER_EVERY_S
+                text = now - last_text >= READOUT_EVERY_S or not pb.playing
                 if markers:
                     last_marker = now
-                self._draw_frame(markers=markers)
+                if text:
+                    last_text = now
+                self._draw_frame(markers=markers, text=text)
             self._closed.wait(max(0.0, FRAME_S - (time.perf_counter() - now)))
 
-    def _draw_frame(self, markers: bool) -> None:
+    def _draw_frame(self, markers: bool, text: bool = True) -> None:
+        """The ship, rudders, track and camera at the playback time; the readout and scrubber if ``text``,
+        the plots' markers if ``markers``."""
         with self._lock:
             run = self.current_run
             baseline, linear = self.baseline, self.linear_run
@@ -470,6 +476,11 @@ class Session:
                 )
             if self.playback.follow:
                 self.scene.follow(north, east, psi)
+        if not text:
+            if markers:
+                self.plots.show(run, baseline, linear, t)
+            return
+        with self._quietly(), self.client.atomic():
             self.scrub.value = round(t, 1)
             self.readout.content = (
                 f"t = **{t:.1f} s** | heel **{at('heel_deg'):+.2f}°** | "

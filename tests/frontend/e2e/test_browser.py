@@ -1,0 +1,196 @@
+"""End to end in real headless Chromium (Debian's chromium driven by Playwright): backend and dashboard
+started by the test, the page loaded, the GUI operated like a user, screenshots saved in artifacts/.
+
+The dashboard runs in-process so the test can read each tab's session (plot data, ship pose) after
+acting through the browser only. Latency from a control change to the updated status in the browser
+(assigned in the same atomic update as the plot data) is measured and printed, not asserted.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+import viser.transforms as tf
+from playwright.sync_api import Page, sync_playwright
+
+from frontend.app import Dashboard
+from frontend.scene import pose
+from frontend.session import Session
+from tests.conftest import free_port
+
+pytestmark = pytest.mark.browser
+CHROMIUM = "/usr/bin/chromium"
+ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+LATENCY_PROBE = """() => {
+  window.__lat = {target: null, input: null, results: []};
+  document.addEventListener('input', () => { window.__lat.input = performance.now(); }, true);
+  new MutationObserver(() => {
+    const l = window.__lat;
+    if (l.target !== null && l.input !== null && document.body.textContent.includes(l.target)) {
+      l.results.push(performance.now() - l.input); l.target = null; l.input = null;
+    }
+  }).observe(document.body, {subtree: true, childList: true, characterData: true});
+}"""
+SHOTS = Path(__file__).resolve().parents[3] / "artifacts" / "screenshots"
+
+
+@pytest.fixture(scope="module")
+def dashboard(api_url: str) -> Iterator[Dashboard]:
+    dash = Dashboard(api_url, port=free_port())
+    yield dash
+    dash.stop()
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[object]:
+    assert Path(CHROMIUM).exists(), "Debian's chromium is needed: apt-get install -y chromium (see .ci/run)"
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield b
+        b.close()
+
+
+def open_tab(browser: object, dash: Dashboard) -> tuple[Page, Session]:
+    before = set(dash.sessions)
+    page = browser.new_page(viewport={"width": 1500, "height": 950})  # type: ignore[attr-defined]
+    page.goto(f"http://127.0.0.1:{dash.port}")
+    page.wait_for_selector("canvas", timeout=60_000)
+    page.wait_for_function("document.body.innerText.includes('Run 1:')", timeout=90_000)
+    new = set(dash.sessions) - before
+    assert len(new) == 1
+    return page, dash.sessions[new.pop()]
+
+
+def number_input(page: Page, label: str):  # type: ignore[no-untyped-def]
+    return page.locator(
+        f"xpath=//label[normalize-space(text())='{label}']/ancestor::div[contains(@class,'mantine-Flex-root')][1]"
+        "//input[@inputmode='decimal']"
+    ).first
+
+
+def set_number(page: Page, label: str, value: float) -> None:
+    box = number_input(page, label)
+    box.click()
+    box.fill(str(value))
+    box.press("Enter")
+
+
+def wait_run(page: Page, n: int) -> None:
+    page.wait_for_function(f"document.body.innerText.includes('Run {n}:')", timeout=60_000)
+
+
+def shot(page: Page, name: str) -> Path:
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    path = SHOTS / f"{name}.png"
+    page.screenshot(path=str(path))
+    return path
+
+
+def heading_at(session: Session, t: float) -> float:
+    run = session.current_run
+    assert run is not None
+    return float(np.interp(t, run.time_s, run.series["heading_deg"]))
+
+
+def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
+    page, session = open_tab(browser, dashboard)
+    shot(page, "01_loaded_naval_step10")
+    assert session.current is not None and session.current.status == "ok"
+    r10 = session.current.series.yaw_rate_deg_s[-1]  # type: ignore[union-attr]
+    psi10 = heading_at(session, 60.0)
+
+    # the rudder angle through the GUI, several times. Latency is timed in the page's own clock, from the
+    # input event to the status text of the new run (set in the same atomic update as the plot data), so
+    # Playwright's overhead is not counted.
+    page.evaluate(LATENCY_PROBE)
+    latencies = []
+    n = session.runs_done
+    for angle in (15, 20, 25, 30, 25):
+        n += 1
+        page.evaluate(f"window.__lat.target = 'Run {n}:'")
+        set_number(page, "δ step (deg, + port)", angle)
+        wait_run(page, n)
+        page.wait_for_function("window.__lat.target === null", timeout=30_000)
+        latencies.append(page.evaluate("window.__lat.results[window.__lat.results.length - 1]"))
+        assert session.current is not None
+        assert session.current.series.rudder_command_deg[-1] == pytest.approx(angle)
+    print(
+        f"control change -> updated plots in the browser (SwiftShader, playback running): median "
+        f"{statistics.median(latencies):.0f} ms (runs: {', '.join(f'{x:.0f}' for x in latencies)} ms); "
+        f"server side (request -> plots assigned): {session.last_latency_ms:.0f} ms"
+    )
+    assert session.current is not None
+    r25 = session.current.series.yaw_rate_deg_s[-1]
+    assert r25 < r10 < 0  # the plots' data: a faster port turn
+    assert session.plots.uplots["yaw_rate"].data[1][-1] == pytest.approx(r25)
+
+    # the ship's pose: pause, scrub to 60 s, and the ship shows the run's heading and heel there
+    page.get_by_role("button", name="Pause").click()
+    set_number(page, "Time (s)", 60)
+    page.wait_for_function("document.body.innerText.includes('t = 60.0 s')", timeout=30_000)
+    run = session.current_run
+    assert run is not None
+    expected_pos, expected_q = pose(
+        float(np.interp(60, run.time_s, run.series["north_m"])),
+        float(np.interp(60, run.time_s, run.series["east_m"])),
+        math.radians(heading_at(session, 60.0)),
+        math.radians(float(np.interp(60, run.time_s, run.series["heel_deg"]))),
+    )
+    np.testing.assert_allclose(session.scene.ship.position, expected_pos, atol=1e-6)
+    assert abs(float(np.dot(session.scene.ship.wxyz, expected_q))) == pytest.approx(1.0, abs=1e-9)
+    bow = tf.SO3(np.asarray(session.scene.ship.wxyz, dtype=float)) @ np.array([1.0, 0.0, 0.0])
+    heading_of_bow = math.degrees(math.atan2(-bow[1], bow[0]))  # world y is west
+    assert (heading_of_bow - heading_at(session, 60.0) + 180) % 360 - 180 == pytest.approx(0.0, abs=1e-6)
+    assert heading_at(session, 60.0) < psi10  # 25 deg turned further to port than 10 deg by 60 s
+    page.wait_for_timeout(1500)  # the software renderer needs a moment for the moved camera
+    shot(page, "02_naval_step25_paused_at_60s")
+
+    # the vessel through the GUI
+    vessel_box = page.locator(
+        "xpath=//label[normalize-space(text())='Vessel']/ancestor::div[contains(@class,"
+        "'mantine-Flex-root')][1]//input[@role='combobox']"
+    ).first
+    vessel_box.click()
+    page.get_by_role("option", name="container_rpmm").click()
+    page.wait_for_function("document.body.innerText.includes('container_rpmm, step')", timeout=90_000)
+    assert session.current is not None and session.current.vessel == "container_rpmm"
+    assert session.detail is not None and session.detail.length_m == pytest.approx(230.66)
+    page.get_by_text("Plots", exact=True).click()
+    page.wait_for_timeout(1500)  # let uPlot paint before the screenshot
+    shot(page, "03_container_plots")
+    page.get_by_text("Linear model", exact=True).click()
+    page.wait_for_function("document.body.innerText.includes('Non-minimum-phase')", timeout=30_000)
+    shot(page, "04_container_linear_model")
+    page.close()
+
+
+def test_two_tabs_are_independent(browser: object, dashboard: Dashboard) -> None:
+    page_a, a = open_tab(browser, dashboard)
+    page_b, b = open_tab(browser, dashboard)
+    runs_b, angle_b = b.runs_done, b.settings.angle_deg
+    status_b = b.status.content
+    set_number(page_a, "δ step (deg, + port)", -20)
+    wait_run(page_a, a.runs_done + 1 if a.runs_done == 1 else a.runs_done)
+    page_a.wait_for_function("document.body.innerText.includes('step -20°')", timeout=60_000)
+    assert a.settings.angle_deg == -20
+    assert b.runs_done == runs_b and b.settings.angle_deg == angle_b and b.status.content == status_b
+    assert page_b.locator("text=step -20°").count() == 0
+    assert b.current is not None and b.current.series.rudder_command_deg[-1] == angle_b
+    shot(page_a, "05_tab_a_step_minus20")
+    shot(page_b, "06_tab_b_unchanged")
+    page_a.close()
+    page_b.close()
