@@ -1,0 +1,32 @@
+# RudderLab: the REST backend and the viser dashboard, which reaches the backend by its service name.
+services:
+  backend:
+    build:
+      context: .
+      dockerfile: Dockerfile
+    command: ["python", "-m", "backend", "--host", "0.0.0.0", "--port", "8000"]
+    environment:
+      RUDDERLAB_CORS_ORIGINS: "http://localhost:8080,http://127.0.0.1:8080"
+    ports:
+      - "8000:8000"
+    healthcheck:
+      test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/api/v1/health', timeout=2)"]
+      interval: 10s
+      timeout: 3s
+      retries: 5
+      start_period: 20s
+  frontend:
+    build:
+      context: .
+      dockerfile: Dockerfile
+    command: ["python", "-m", "frontend", "--api", "http://backend:8000", "--host", "0.0.0.0", "--port", "8080"]
+    ports:
+      - "8080:8080"
+    depends_on:
+      backend:
+        condition: service_healthy
+    healthcheck:
+      test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8080', timeout=2)"]
+      interval: 10s
+      timeout: 3s
+      retries: 5
