@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import socket
 import statistics
 import subprocess
 import sys
@@ -16,9 +17,13 @@ import time
 
 import httpx
 
-from tests.api.conftest import free_port
-
 BODY = {"vessel": "naval_vessel", "rudder": {"kind": "step", "angle_deg": 10}}
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
 
 
 def _percentile(values: list[float], q: float) -> float:

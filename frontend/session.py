@@ -68,6 +68,7 @@ class Session:
         self._lin_key: tuple[object, ...] | None = None
         self.playback = Playback()
         self.runs_done = 0
+        self.frames = 0  # scene updates sent by the animation thread (the e2e test reports the rate)
         self.last_latency_ms: float | None = None
         self._queue: queue.Queue[tuple[Settings, float]] = queue.Queue(maxsize=1)
         self._closed = threading.Event()
@@ -467,6 +468,7 @@ class Session:
 
         north, east = at("north_m"), at("east_m")
         psi, phi = math.radians(at("heading_deg")), math.radians(at("heel_deg"))
+        self.frames += 1
         with self._quietly(), self.client.atomic():
             self.scene.update(north, east, psi, phi, math.radians(at("rudder_deg")))
             k = stride(i + 1, 600)

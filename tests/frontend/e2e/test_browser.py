@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import statistics
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -137,6 +138,25 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     r25 = session.current.series.yaw_rate_deg_s[-1]
     assert r25 < r10 < 0  # the plots' data: a faster port turn
     assert session.plots.uplots["yaw_rate"].data[1][-1] == pytest.approx(r25)
+
+    # playback: scene updates per second from the server while the run plays
+    f0, t0 = session.frames, time.perf_counter()
+    page.wait_for_timeout(2000)
+    rate = (session.frames - f0) / (time.perf_counter() - t0)
+    print(f"playback: {rate:.1f} scene updates per second from the server")
+
+    # pin the run as the baseline, change the command: the plots carry both
+    page.get_by_role("button", name="Pin as baseline").click()
+    n += 1
+    set_number(page, "δ step (deg, + port)", 10)
+    wait_run(page, n)
+    assert session.baseline is not None
+    heel = session.plots.uplots["heel"].data
+    assert np.isfinite(heel[2]).sum() > 100  # the baseline series
+    assert not np.allclose(heel[1], heel[2], equal_nan=True)
+    set_number(page, "δ step (deg, + port)", 25)
+    n += 1
+    wait_run(page, n)
 
     # the ship's pose: pause, scrub to 60 s, and the ship shows the run's heading and heel there
     page.get_by_role("button", name="Pause").click()
