@@ -1,0 +1,447 @@
+"""The standard manoeuvres run on a vessel model: each builds its rudder command, simulates from straight
+running, and measures the result with :mod:`metrics`.
+
+Angles here are radians, rudder > 0 towards port (the project's convention); ``side`` says where the first
+rudder deflection turns the ship. The straight approach before the rudder order lasts ``approach`` seconds.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from backend.ships import commands, simulate
+from backend.ships.manoeuvres import criteria, metrics
+from backend.ships.vessels.base import Vessel
+
+KINDS = ("turning_circle", "zigzag", "initial_turning", "pullout", "spiral")
+TURNING_RUDDER_DEG = 35.0  # MSC.137(76): 35 deg or the maximum rudder angle permissible at the test speed
+PULLOUT_RUDDER_DEG = 20.0
+SPIRAL_ANGLES_DEG = (25.0, 20.0, 15.0, 10.0, 5.0, 3.0, 1.0, 0.0)  # one side; mirrored and swept back
+TURNS_FOR_STEADY = 2.0  # a turning circle runs to 720 deg so the second turn gives the steady values
+MAX_DURATION = 7200.0  # s, the longest run a manoeuvre may take (as a simulation request)
+
+
+class ManoeuvreError(ValueError):
+    """A manoeuvre setting is out of range; ``field`` names it."""
+
+    def __init__(self, message: str, field: str) -> None:
+        super().__init__(message)
+        self.field = field
+
+
+@dataclass(frozen=True)
+class Setup:
+    """What every manoeuvre shares: the vessel, the approach speed and the parameter variant."""
+
+    vessel: Vessel
+    speed: float | None = None  # m/s; None: the vessel's nominal speed
+    overrides: Mapping[str, float] = field(default_factory=dict)
+    scales: Mapping[str, float] = field(default_factory=dict)
+    approach: float = 10.0  # s of straight running before the rudder order
+    sample_time: float = 0.2  # s
+
+    @property
+    def approach_speed(self) -> float:
+        return self.vessel.nominal_speed if self.speed is None else self.speed
+
+    @property
+    def l_over_v(self) -> float:
+        return self.vessel.length / self.approach_speed
+
+    def max_rudder(self) -> float:
+        """The steering machine's limit (rad) with this variant's overrides."""
+        values = self.vessel.table.resolve(self.overrides, self.scales)
+        return math.radians(values["delta_max"])
+
+    def run(self, command: commands.Command, duration: float) -> simulate.SimulationResult:
+        return simulate.simulate(
+            self.vessel,
+            command,
+            duration=duration,
+            sample_time=self.sample_time,
+            speed=self.speed,
+            overrides=self.overrides,
+            scales=self.scales,
+        )
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """A manoeuvre's time history, metrics and the criteria it bears on."""
+
+    kind: str
+    side: str  # "port" or "starboard": the first deflection
+    rudder: float  # rad (magnitude)
+    heading: float | None  # rad, zig-zag switching heading
+    result: simulate.SimulationResult
+    t_execute: float  # s
+    turning: metrics.TurningMetrics | None = None
+    initial: metrics.InitialTurning | None = None
+    zigzag: metrics.ZigZagMetrics | None = None
+    pullout: metrics.PullOut | None = None
+    spiral: tuple[metrics.SpiralPoint, ...] = ()
+    hysteresis: metrics.Hysteresis | None = None
+    criteria: tuple[criteria.Criterion, ...] = ()
+    messages: tuple[str, ...] = ()
+
+
+def _sign(side: str) -> float:
+    if side not in ("port", "starboard"):
+        raise ManoeuvreError(f"side must be 'port' or 'starboard', got {side!r}", "side")
+    return 1.0 if side == "port" else -1.0
+
+
+def _check_rudder(setup: Setup, rudder: float) -> None:
+    limit = setup.max_rudder()
+    if not math.isfinite(rudder) or rudder <= 0.0 or rudder > limit + 1e-12:
+        raise ManoeuvreError(
+            f"rudder angle must be > 0 and at most the steering machine's limit "
+            f"{math.degrees(limit):g} deg, got {math.degrees(rudder):g} deg",
+            "rudder",
+        )
+
+
+def _check_time(name: str, value: float, upper: float) -> None:
+    if not math.isfinite(value) or value < 0.0 or value > upper:
+        raise ManoeuvreError(f"{name} must be between 0 and {upper:g} s, got {value:g}", name)
+
+
+def _diverged(result: simulate.SimulationResult) -> tuple[str, ...]:
+    return (f"the run diverged: {result.message}",) if result.status != "ok" else ()
+
+
+def _trim(result: simulate.SimulationResult, t_end: float) -> simulate.SimulationResult:
+    """The run up to ``t_end`` (plus one sample)."""
+    n = min(len(result.time), int(np.searchsorted(result.time, t_end - 1e-9)) + 1)
+    return simulate.SimulationResult(
+        result.vessel,
+        result.time[:n],
+        {k: v[:n] for k, v in result.series.items()},
+        result.status,
+        result.message,
+        result.diverged_at,
+        result.values,
+    )
+
+
+def _turn_duration(setup: Setup, turns: float) -> float:
+    """A first guess of the time to turn ``turns`` full circles: 4 L / V per circle, generous."""
+    return setup.approach + turns * max(120.0, 8.0 * math.pi * setup.l_over_v)
+
+
+def turning_circle(setup: Setup, side: str = "port", rudder: float | None = None) -> Outcome:
+    """Rudder to ``rudder`` (default 35 deg or the limit) after the approach; runs until 720 deg of heading
+    change (the second circle gives the steady values) or :data:`MAX_DURATION`."""
+    sign = _sign(side)
+    rudder = min(math.radians(TURNING_RUDDER_DEG), setup.max_rudder()) if rudder is None else rudder
+    _check_rudder(setup, rudder)
+    command = commands.Step(sign * rudder, setup.approach)
+    target = TURNS_FOR_STEADY * 2.0 * math.pi
+    duration = min(_turn_duration(setup, TURNS_FOR_STEADY), MAX_DURATION)
+    while True:
+        result = setup.run(command, duration)
+        s = result.series
+        turned = np.abs(s["psi"] - s["psi"][0])
+        done = turned[-1] >= target or result.status != "ok" or duration >= MAX_DURATION
+        if done:
+            break
+        duration = min(2.0 * duration, MAX_DURATION)
+    messages = list(_diverged(result))
+    t_end = metrics.first_crossing(result.time, turned, target, setup.approach)
+    if t_end is not None:
+        result = _trim(result, t_end)
+        s = result.series
+    elif result.status == "ok":
+        messages.append(
+            f"the heading changed by {math.degrees(turned[-1]):.0f} deg in {result.time[-1]:.0f} s, "
+            "short of two full turns: no steady turning values"
+        )
+    tm = metrics.turning_metrics(
+        result.time,
+        s["north"],
+        s["east"],
+        s["psi"],
+        s["speed"],
+        setup.approach,
+        r=s.get("r"),
+        u=s.get("u"),
+        v=s.get("v"),
+        phi=s.get("phi"),
+    )
+    length = setup.vessel.length
+    crit = (criteria.advance(tm.advance, length), criteria.tactical_diameter(tm.tactical_diameter, length))
+    return Outcome(
+        "turning_circle",
+        side,
+        rudder,
+        None,
+        result,
+        setup.approach,
+        turning=tm,
+        criteria=crit,
+        messages=tuple(messages),
+    )
+
+
+def initial_turning(setup: Setup, side: str = "port", rudder: float | None = None) -> Outcome:
+    """10 deg rudder (default) after the approach; the distance travelled by 10 deg of heading change."""
+    sign = _sign(side)
+    rudder = math.radians(10.0) if rudder is None else rudder
+    _check_rudder(setup, rudder)
+    duration = setup.approach + max(60.0, 10.0 * setup.l_over_v)
+    change = math.radians(10.0)
+    while True:
+        result = setup.run(commands.Step(sign * rudder, setup.approach), duration)
+        it = metrics.initial_turning_metrics(
+            result.time,
+            result.series["north"],
+            result.series["east"],
+            result.series["psi"],
+            setup.approach,
+            change,
+        )
+        if it.time is not None or result.status != "ok" or duration >= MAX_DURATION:
+            break
+        duration = min(2.0 * duration, MAX_DURATION)
+    messages = list(_diverged(result))
+    if it.time is None:
+        messages.append("the heading never changed by 10 deg")
+    else:  # keep a short tail after the 10 deg mark for the plots
+        result = _trim(result, setup.approach + 1.5 * it.time)
+    return Outcome(
+        "initial_turning",
+        side,
+        rudder,
+        None,
+        result,
+        setup.approach,
+        initial=it,
+        criteria=(criteria.initial_turning(it.distance, setup.vessel.length),),
+        messages=tuple(messages),
+    )
+
+
+def zigzag(
+    setup: Setup, side: str = "port", rudder: float | None = None, heading: float | None = None
+) -> Outcome:
+    """A rudder/heading zig-zag (default 10/10), run until the third overshoot has been measured."""
+    _sign(side)
+    rudder = math.radians(10.0) if rudder is None else rudder
+    heading = rudder if heading is None else heading
+    _check_rudder(setup, rudder)
+    if not math.isfinite(heading) or heading <= 0.0 or heading >= math.radians(90.0):
+        raise ManoeuvreError(
+            f"heading must be > 0 and < 90 deg, got {math.degrees(heading):g} deg", "heading"
+        )
+    command = commands.ZigZag(rudder, heading, side == "port", setup.approach)
+    duration = setup.approach + max(200.0, 40.0 * setup.l_over_v)
+    while True:
+        result = setup.run(command, duration)
+        s = result.series
+        zz = metrics.zigzag_metrics(result.time, s["psi"], s["delta_c"], setup.approach, heading)
+        if len(zz.overshoots) >= 3 and len(zz.reversals) >= 4:
+            break
+        if result.status != "ok" or duration >= MAX_DURATION:
+            break
+        duration = min(2.0 * duration, MAX_DURATION)
+    messages = list(_diverged(result))
+    if len(zz.reversals) >= 4:  # the run ends a little after the fourth reversal
+        result = _trim(result, setup.approach + zz.reversals[3] + 0.25 * (zz.period or 0.0))
+        s = result.series
+        zz = metrics.zigzag_metrics(result.time, s["psi"], s["delta_c"], setup.approach, heading)
+    if len(zz.overshoots) < 3:
+        messages.append(f"only {len(zz.overshoots)} overshoots within {result.time[-1]:.0f} s")
+    crit: tuple[criteria.Criterion, ...] = ()
+    deg = round(math.degrees(rudder), 6), round(math.degrees(heading), 6)
+    first = math.degrees(zz.overshoots[0].angle) if zz.overshoots else None
+    second = math.degrees(zz.overshoots[1].angle) if len(zz.overshoots) > 1 else None
+    if deg == (10.0, 10.0):
+        crit = (
+            criteria.zigzag_10_first(first, setup.l_over_v),
+            criteria.zigzag_10_second(second, setup.l_over_v),
+        )
+    elif deg == (20.0, 20.0):
+        crit = (criteria.zigzag_20_first(first),)
+    return Outcome(
+        "zigzag",
+        side,
+        rudder,
+        heading,
+        result,
+        setup.approach,
+        zigzag=zz,
+        criteria=crit,
+        messages=tuple(messages),
+    )
+
+
+def _hold(setup: Setup, hold: float | None, lengths: float = 20.0) -> float:
+    """How long a rudder angle is held for a steady turn: ``lengths`` L / V, at least 120 s."""
+    value = max(120.0, lengths * setup.l_over_v) if hold is None else hold
+    _check_time("hold", value, MAX_DURATION / 2.0)
+    if value <= 0.0:
+        raise ManoeuvreError("hold must be > 0 s", "hold")
+    return value
+
+
+def pullout(
+    setup: Setup, side: str = "port", rudder: float | None = None, hold: float | None = None
+) -> Outcome:
+    """A steady turn at ``rudder`` (default 20 deg) held for ``hold`` s, then the rudder back to 0 for as
+    long again. A directionally stable ship's yaw rate falls to the same residual on both sides."""
+    sign = _sign(side)
+    rudder = math.radians(PULLOUT_RUDDER_DEG) if rudder is None else rudder
+    _check_rudder(setup, rudder)
+    hold = _hold(setup, hold)
+    t_on, t_off = setup.approach, setup.approach + hold
+    command = commands.TimeSeries(
+        (0.0, t_on, t_on + 1e-3, t_off, t_off + 1e-3), (0.0, 0.0, sign * rudder, sign * rudder, 0.0)
+    )
+    result = setup.run(command, t_off + hold)
+    window = min(0.2 * hold, 60.0)
+    po = metrics.pullout_metrics(result.time, result.series["r"], t_off, window)
+    return Outcome(
+        "pullout", side, rudder, None, result, setup.approach, pullout=po, messages=_diverged(result)
+    )
+
+
+def spiral(
+    setup: Setup,
+    angles: tuple[float, ...] | None = None,
+    hold: float | None = None,
+    side: str = "port",
+) -> Outcome:
+    """Dieudonné's direct spiral: the rudder in steps from ``angles[0]`` through the mirrored list to
+    ``-angles[0]`` (the down branch) and back (the up branch), each held ``hold`` s; the steady yaw rate
+    of each step is the mean over its last fifth. ``side`` "starboard" starts from the other side."""
+    sign = _sign(side)
+    base = tuple(math.radians(a) for a in SPIRAL_ANGLES_DEG) if angles is None else angles
+    if not base:
+        raise ManoeuvreError("at least one spiral angle is needed", "angles")
+    limit = setup.max_rudder()
+    for a in base:
+        if not math.isfinite(a) or a < 0.0 or a > limit + 1e-12:
+            raise ManoeuvreError(
+                f"spiral angles must be between 0 and the steering machine's limit {math.degrees(limit):g} "
+                f"deg, got {math.degrees(a):g}",
+                "angles",
+            )
+    mags = sorted(set(base), reverse=True)
+    one_side = [sign * a for a in mags]
+    down = one_side + [-a for a in reversed(one_side) if a != 0.0]
+    up = list(reversed(down))[1:]
+    steps = [(a, "down") for a in down] + [(a, "up") for a in up]
+    hold = _hold(setup, hold, lengths=10.0)
+    total = setup.approach + hold * len(steps)
+    if total > MAX_DURATION:
+        raise ManoeuvreError(
+            f"{len(steps)} steps of {hold:g} s take {total:g} s, more than {MAX_DURATION:g} s: fewer angles "
+            "or a shorter hold",
+            "hold",
+        )
+    times, values = [0.0], [0.0]
+    for k, (a, _) in enumerate(steps):
+        t0 = setup.approach + k * hold
+        times += [t0, t0 + 1e-3]
+        values += [values[-1], a]
+    result = setup.run(commands.TimeSeries(tuple(times), tuple(values)), total + setup.sample_time)
+    t, r = result.time, result.series["r"]
+    points = []
+    for k, (a, branch) in enumerate(steps):
+        t1 = setup.approach + (k + 1) * hold
+        if t1 > t[-1] + 1e-9:
+            break
+        w = (t >= t1 - 0.2 * hold) & (t <= t1)
+        points.append(metrics.SpiralPoint(a, float(np.mean(r[w])), branch, float(r[w][-1] - r[w][0])))
+    tol = math.radians(0.01)  # 0.01 deg/s: below it a yaw rate counts as zero for the loop test
+    return Outcome(
+        "spiral",
+        side,
+        max(mags),
+        None,
+        result,
+        setup.approach,
+        spiral=tuple(points),
+        hysteresis=metrics.spiral_hysteresis(points, tol),
+        messages=_diverged(result),
+    )
+
+
+def run(
+    kind: str,
+    setup: Setup,
+    *,
+    side: str = "port",
+    rudder: float | None = None,
+    heading: float | None = None,
+    hold: float | None = None,
+    angles: tuple[float, ...] | None = None,
+) -> Outcome:
+    """One manoeuvre of :data:`KINDS`; settings a kind does not use are ignored (None by default)."""
+    if kind == "turning_circle":
+        return turning_circle(setup, side, rudder)
+    if kind == "zigzag":
+        return zigzag(setup, side, rudder, heading)
+    if kind == "initial_turning":
+        return initial_turning(setup, side, rudder)
+    if kind == "pullout":
+        return pullout(setup, side, rudder, hold)
+    if kind == "spiral":
+        return spiral(setup, angles, hold, side)
+    raise ManoeuvreError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}", "kind")
+
+
+@dataclass(frozen=True)
+class Report:
+    """The standard manoeuvres of one vessel, both sides, and the IMO verdicts on the worse side."""
+
+    setup: Setup
+    outcomes: tuple[Outcome, ...]
+    criteria: tuple[criteria.Criterion, ...]
+    notes: tuple[str, ...]
+
+
+def standard_report(setup: Setup) -> Report:
+    """Turning circles (35 deg or the limit), 10/10 and 20/20 zig-zags, initial turning and pull-outs,
+    each to both sides, and a direct spiral."""
+    sides = ("port", "starboard")
+    tc = [turning_circle(setup, s) for s in sides]
+    it = [initial_turning(setup, s) for s in sides]
+    z10 = [zigzag(setup, s) for s in sides]
+    z20 = [zigzag(setup, s, math.radians(20.0), math.radians(20.0)) for s in sides]
+    po = [pullout(setup, s) for s in sides]
+    sp = [spiral(setup)]
+    L, lv = setup.vessel.length, setup.l_over_v
+
+    def over(outs: list[Outcome], k: int) -> list[float | None]:
+        return [
+            math.degrees(o.zigzag.overshoots[k].angle) if o.zigzag and len(o.zigzag.overshoots) > k else None
+            for o in outs
+        ]
+
+    crit = (
+        criteria.advance(criteria.worst([o.turning.advance if o.turning else None for o in tc]), L),
+        criteria.tactical_diameter(
+            criteria.worst([o.turning.tactical_diameter if o.turning else None for o in tc]), L
+        ),
+        criteria.initial_turning(criteria.worst([o.initial.distance if o.initial else None for o in it]), L),
+        criteria.zigzag_10_first(criteria.worst(over(z10, 0)), lv),
+        criteria.zigzag_10_second(criteria.worst(over(z10, 1)), lv),
+        criteria.zigzag_20_first(criteria.worst(over(z20, 0))),
+    )
+    notes = [criteria.STOPPING_NOTE]
+    r_p, r_s = (o.pullout.residual_yaw_rate for o in po if o.pullout)
+    notes.append(
+        f"Pull-out residual yaw rates: {math.degrees(r_p):+.3f} deg/s after a port turn, "
+        f"{math.degrees(r_s):+.3f} deg/s after a starboard turn"
+        + (
+            " (the same: directionally stable)"
+            if abs(r_p - r_s) <= max(math.radians(0.02), 0.05 * max(abs(r_p), abs(r_s)))
+            else " (different: directionally unstable, or not yet settled)"
+        )
+    )
+    return Report(setup, tuple(tc + it + z10 + z20 + po + sp), crit, tuple(notes))
