@@ -12,7 +12,7 @@ from fastapi.middleware.cors import CORSMiddleware
 
 from backend import __version__
 from backend.api import errors
-from backend.api.routes import dynamics, health, linearizations, simulations, vessels
+from backend.api.routes import dynamics, health, linearizations, manoeuvres, simulations, vessels
 from backend.ships import simulate
 
 API_PREFIX = "/api/v1"
@@ -50,7 +50,7 @@ def create_app(cors_origins: str | None = None) -> FastAPI:
     )
     app.add_middleware(errors.BodySizeLimit)
     errors.install(app)
-    for module in (health, vessels, simulations, linearizations, dynamics):
+    for module in (health, vessels, simulations, linearizations, dynamics, manoeuvres):
         app.include_router(module.router, prefix=API_PREFIX)
     return app
 

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Literal
+from collections.abc import Callable, Sequence
+from typing import Literal, TypeVar
 
 import numpy as np
 
 from backend.api import errors
-from backend.ships import commands, linearize, simulate
+from backend.ships import commands, linearize, manoeuvres, simulate
 from backend.ships.params import ParameterError
 from backend.ships.vessels import UnknownVesselError, get_vessel
 from backend.ships.vessels.base import Vessel
@@ -27,6 +28,18 @@ from shared_models.linearization import (
     TransferFunctionOut,
     TransferFunctions,
 )
+from shared_models.manoeuvres import Criterion as CriterionOut
+from shared_models.manoeuvres import HeadingMark as HeadingMarkOut
+from shared_models.manoeuvres import (
+    ManoeuvreMetrics,
+    ManoeuvreRequest,
+    ManoeuvreResponse,
+    ManoeuvreSettings,
+    ReportRequest,
+    ReportResponse,
+)
+from shared_models.manoeuvres import Overshoot as OvershootOut
+from shared_models.manoeuvres import SpiralPoint as SpiralPointOut
 from shared_models.simulation import (
     ChirpCommand,
     Series,
@@ -39,6 +52,7 @@ from shared_models.simulation import (
 )
 
 _DEG = 180.0 / math.pi
+T = TypeVar("T")
 
 
 def vessel_summary(v: Vessel) -> VesselSummary:
@@ -136,7 +150,7 @@ def command(req: SimulationRequest) -> commands.Command:
         ) from None
 
 
-def overrides(req: SimulationRequest) -> dict[str, float]:
+def overrides(req: SimulationRequest | ManoeuvreSettings) -> dict[str, float]:
     """Absolute parameter overrides, with the ``steering`` block mapped onto the steering parameters."""
     out = dict(req.parameters)
     if req.steering is not None:
@@ -200,13 +214,18 @@ def vessel_for(vessel_id: str) -> Vessel:
         raise errors.field_error(404, "vessel", str(err)) from None
 
 
-def simulation_response(
-    req: SimulationRequest, result: simulate.SimulationResult, compute_ms: float
-) -> SimulationResponse:
+def series_of(result: simulate.SimulationResult) -> Series:
+    """The API series (degrees) of a run; a channel the vessel does not have stays absent."""
     series: dict[str, list[float]] = {}
     for api_name, (name, factor) in _SERIES.items():
         if name in result.series:
             series[api_name] = (result.series[name] * factor).tolist()
+    return Series(**series)
+
+
+def simulation_response(
+    req: SimulationRequest, result: simulate.SimulationResult, compute_ms: float
+) -> SimulationResponse:
     s = result.series
     summary = Summary(
         max_abs_heel_deg=float(np.max(np.abs(s["phi"]))) * _DEG if "phi" in s and s["phi"].size else None,
@@ -221,7 +240,7 @@ def simulation_response(
         message=result.message,
         diverged_at_s=result.diverged_at,
         time_s=result.time.tolist(),
-        series=Series(**series),
+        series=series_of(result),
         summary=summary,
         compute_ms=compute_ms,
     )
@@ -233,6 +252,220 @@ def series_table(resp: SimulationResponse) -> dict[str, list[float]]:
     for name, values in resp.series.model_dump(exclude_none=True).items():
         table[name] = values
     return table
+
+
+# --- manoeuvres --------------------------------------------------------------------------------------
+
+_MANOEUVRE_FIELDS = {
+    "rudder": "rudder_deg",
+    "heading": "heading_deg",
+    "hold": "hold_s",
+    "angles": "spiral_angles_deg",
+    "side": "side",
+    "kind": "kind",
+    "speed": "speed_m_s",
+    "approach": "approach_s",
+    "sample_time": "sample_time_s",
+}
+
+
+def _setup(req: ManoeuvreSettings) -> manoeuvres.Setup:
+    return manoeuvres.Setup(
+        vessel_for(req.vessel),
+        speed=req.speed_m_s,
+        overrides=overrides(req),
+        scales=req.parameter_scale,
+        approach=req.approach_s,
+        sample_time=req.sample_time_s,
+    )
+
+
+def _physics_errors(fn: Callable[[], T]) -> T:
+    """Run ``fn``, turning the physics' input errors into 4xx naming the request's field."""
+    try:
+        return fn()
+    except manoeuvres.ManoeuvreError as err:
+        raise errors.field_error(422, _MANOEUVRE_FIELDS.get(err.field, err.field), str(err)) from None
+    except ParameterError as err:
+        raise parameter_error(err) from None
+    except simulate.InputError as err:
+        field = "speed_m_s" if err.field == "speed" else f"parameters.{err.field}"
+        raise errors.field_error(422, field, str(err)) from None
+    except (ValueError, np.linalg.LinAlgError, FloatingPointError) as err:
+        raise errors.field_error(
+            422, "parameters", f"no model can be built from these parameters: {err}"
+        ) from None
+
+
+def _deg(x: float | None) -> float | None:
+    return None if x is None else x * _DEG
+
+
+def _metrics(o: manoeuvres.Outcome) -> ManoeuvreMetrics:
+    out: dict[str, object] = {}
+    tm = o.turning
+    if tm is not None:
+        out.update(
+            advance_m=tm.advance,
+            transfer_m=tm.transfer,
+            tactical_diameter_m=tm.tactical_diameter,
+            steady_turning_diameter_m=tm.steady_diameter,
+            steady_turning_diameter_from_rates_m=tm.steady_diameter_from_rates,
+            steady_yaw_rate_deg_s=_deg(tm.steady_yaw_rate),
+            steady_speed_m_s=tm.steady_speed,
+            speed_loss_percent=None if tm.speed_loss is None else 100.0 * tm.speed_loss,
+            steady_drift_angle_deg=_deg(tm.steady_drift_angle),
+            steady_heel_deg=_deg(tm.steady_heel),
+            heading_marks=[
+                HeadingMarkOut(
+                    heading_change_deg=m.change * _DEG,
+                    time_s=m.time,
+                    speed_m_s=m.speed,
+                    advance_m=m.advance,
+                    transfer_m=m.transfer,
+                )
+                for m in tm.marks
+            ],
+        )
+    phi = o.result.series.get("phi")
+    if phi is not None and phi.size:  # the largest heel after the rudder order, for every manoeuvre
+        after = o.result.time >= o.t_execute
+        if np.any(after):
+            i = int(np.argmax(np.abs(phi[after])))
+            out.update(
+                max_heel_deg=float(phi[after][i]) * _DEG,
+                max_heel_time_s=float(o.result.time[after][i]) - o.t_execute,
+            )
+    it = o.initial
+    if it is not None:
+        out.update(
+            initial_turning_time_s=it.time,
+            initial_turning_distance_m=it.distance,
+            initial_turning_advance_m=it.advance,
+        )
+    zz = o.zigzag
+    if zz is not None:
+        angles = [x.angle * _DEG for x in zz.overshoots]
+        out.update(
+            first_overshoot_deg=angles[0] if len(angles) > 0 else None,
+            second_overshoot_deg=angles[1] if len(angles) > 1 else None,
+            third_overshoot_deg=angles[2] if len(angles) > 2 else None,
+            overshoots=[
+                OvershootOut(
+                    index=x.index,
+                    angle_deg=x.angle * _DEG,
+                    time_s=x.time,
+                    heading_change_deg=x.heading * _DEG,
+                )
+                for x in zz.overshoots
+            ],
+            reversal_times_s=list(zz.reversals),
+            zigzag_initial_turning_time_s=zz.initial_turning_time,
+            time_to_check_yaw_s=zz.time_to_check_yaw,
+            zigzag_period_s=zz.period,
+        )
+    po = o.pullout
+    if po is not None:
+        out.update(
+            pullout_steady_yaw_rate_deg_s=po.steady_yaw_rate * _DEG,
+            residual_yaw_rate_deg_s=po.residual_yaw_rate * _DEG,
+        )
+    if o.spiral:
+        out["spiral"] = [
+            SpiralPointOut(
+                rudder_deg=p.rudder * _DEG,
+                yaw_rate_deg_s=p.yaw_rate * _DEG,
+                branch="down" if p.branch == "down" else "up",
+                drift_deg_s=p.drift * _DEG,
+            )
+            for p in o.spiral
+        ]
+    if o.hysteresis is not None:
+        out.update(
+            hysteresis_width_deg=o.hysteresis.width * _DEG,
+            hysteresis_height_deg_s=o.hysteresis.height * _DEG,
+            hysteresis_rudder_deg=[d * _DEG for d in o.hysteresis.loop_rudder],
+        )
+    return ManoeuvreMetrics.model_validate(out, strict=False)
+
+
+def _criteria(items: Sequence[manoeuvres.Criterion]) -> list[CriterionOut]:
+    return [
+        CriterionOut(
+            name=c.name, value=c.value, limit=c.limit, unit=c.unit, passed=c.passed, reference=c.reference
+        )
+        for c in items
+    ]
+
+
+def _manoeuvre_response(
+    setup: manoeuvres.Setup, o: manoeuvres.Outcome, with_series: bool, compute_ms: float
+) -> ManoeuvreResponse:
+    return ManoeuvreResponse(
+        vessel=setup.vessel.id,
+        kind=o.kind,  # type: ignore[arg-type]  # one of KINDS
+        side="port" if o.side == "port" else "starboard",
+        rudder_deg=o.rudder * _DEG,
+        heading_deg=_deg(o.heading),
+        speed_m_s=setup.approach_speed,
+        length_m=setup.vessel.length,
+        l_over_v_s=setup.l_over_v,
+        execute_s=o.t_execute,
+        status="ok" if o.result.status == "ok" else "diverged",
+        messages=list(o.messages),
+        time_s=o.result.time.tolist() if with_series else None,
+        series=series_of(o.result) if with_series else None,
+        metrics=_metrics(o),
+        criteria=_criteria(o.criteria),
+        compute_ms=compute_ms,
+    )
+
+
+_APPLIES_TO = {  # request field -> the kinds that use it
+    "rudder_deg": ("turning_circle", "zigzag", "initial_turning", "pullout"),
+    "heading_deg": ("zigzag",),
+    "hold_s": ("pullout", "spiral"),
+    "spiral_angles_deg": ("spiral",),
+}
+
+
+def run_manoeuvre(req: ManoeuvreRequest) -> ManoeuvreResponse:
+    for name, kinds in _APPLIES_TO.items():  # a setting the manoeuvre would ignore is an error, not a no-op
+        if getattr(req, name) is not None and req.kind not in kinds:
+            raise errors.field_error(
+                422, name, f"{name} does not apply to a {req.kind}; it is used by: {', '.join(kinds)}"
+            )
+    t0 = time.perf_counter()
+    setup = _physics_errors(lambda: _setup(req))
+    rad = math.radians
+    outcome = _physics_errors(
+        lambda: manoeuvres.run(
+            req.kind,
+            setup,
+            side=req.side,
+            rudder=None if req.rudder_deg is None else rad(req.rudder_deg),
+            heading=None if req.heading_deg is None else rad(req.heading_deg),
+            hold=req.hold_s,
+            angles=None if req.spiral_angles_deg is None else tuple(rad(a) for a in req.spiral_angles_deg),
+        )
+    )
+    return _manoeuvre_response(setup, outcome, True, 1e3 * (time.perf_counter() - t0))
+
+
+def run_report(req: ReportRequest) -> ReportResponse:
+    t0 = time.perf_counter()
+    setup = _physics_errors(lambda: _setup(req))
+    rep = _physics_errors(lambda: manoeuvres.standard_report(setup))
+    return ReportResponse(
+        vessel=setup.vessel.id,
+        speed_m_s=setup.approach_speed,
+        length_m=setup.vessel.length,
+        l_over_v_s=setup.l_over_v,
+        manoeuvres=[_manoeuvre_response(setup, o, req.include_series, 0.0) for o in rep.outcomes],
+        criteria=_criteria(rep.criteria),
+        notes=list(rep.notes),
+        compute_ms=1e3 * (time.perf_counter() - t0),
+    )
 
 
 # --- linearizations ----------------------------------------------------------------------------------

@@ -23,6 +23,8 @@ PULLOUT_RUDDER_DEG = 20.0
 SPIRAL_ANGLES_DEG = (25.0, 20.0, 15.0, 10.0, 5.0, 3.0, 1.0, 0.0)  # one side; mirrored and swept back
 TURNS_FOR_STEADY = 2.0  # a turning circle runs to 720 deg so the second turn gives the steady values
 MAX_DURATION = 7200.0  # s, the longest run a manoeuvre may take (as a simulation request)
+MIN_HOLD = 10.0  # s, the shortest hold of a pull-out or spiral step
+MIN_SPEED = 0.1  # m/s, the slowest approach
 
 
 class ManoeuvreError(ValueError):
@@ -43,6 +45,13 @@ class Setup:
     scales: Mapping[str, float] = field(default_factory=dict)
     approach: float = 10.0  # s of straight running before the rudder order
     sample_time: float = 0.2  # s
+
+    def __post_init__(self) -> None:
+        if self.speed is not None and not (math.isfinite(self.speed) and self.speed >= MIN_SPEED):
+            raise ManoeuvreError(f"speed must be at least {MIN_SPEED:g} m/s, got {self.speed!r}", "speed")
+        _check_time("approach", self.approach, 600.0)
+        if not (math.isfinite(self.sample_time) and 0.0 < self.sample_time <= 2.0):
+            raise ManoeuvreError(f"sample_time must be in (0, 2] s, got {self.sample_time!r}", "sample_time")
 
     @property
     def approach_speed(self) -> float:
@@ -282,9 +291,10 @@ def zigzag(
 def _hold(setup: Setup, hold: float | None, lengths: float = 20.0) -> float:
     """How long a rudder angle is held for a steady turn: ``lengths`` L / V, at least 120 s."""
     value = max(120.0, lengths * setup.l_over_v) if hold is None else hold
-    _check_time("hold", value, MAX_DURATION / 2.0)
-    if value <= 0.0:
-        raise ManoeuvreError("hold must be > 0 s", "hold")
+    if not math.isfinite(value) or value < MIN_HOLD or value > MAX_DURATION / 2.0:
+        raise ManoeuvreError(
+            f"hold must be between {MIN_HOLD:g} and {MAX_DURATION / 2.0:g} s, got {value:g}", "hold"
+        )
     return value
 
 
@@ -330,6 +340,8 @@ def spiral(
                 f"deg, got {math.degrees(a):g}",
                 "angles",
             )
+    if max(base) <= 0.0:
+        raise ManoeuvreError("at least one spiral angle must be > 0", "angles")
     mags = sorted(set(base), reverse=True)
     one_side = [sign * a for a in mags]
     down = one_side + [-a for a in reversed(one_side) if a != 0.0]
