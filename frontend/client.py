@@ -9,6 +9,7 @@ import httpx
 
 from shared_models import VesselDetail, VesselSummary
 from shared_models.linearization import LinearizationRequest, LinearizationResponse
+from shared_models.manoeuvres import ManoeuvreRequest, ManoeuvreResponse, ReportRequest, ReportResponse
 from shared_models.simulation import SimulationRequest, SimulationResponse
 
 
@@ -66,3 +67,11 @@ class RudderLabClient:
         return LinearizationResponse.model_validate_json(
             self._request("POST", "/linearizations", body).content
         )
+
+    def manoeuvre(self, request: ManoeuvreRequest) -> ManoeuvreResponse:
+        body = request.model_dump(mode="json", exclude_none=True)
+        return ManoeuvreResponse.model_validate_json(self._request("POST", "/manoeuvres", body).content)
+
+    def report(self, request: ReportRequest) -> ReportResponse:
+        body = request.model_dump(mode="json", exclude_none=True)
+        return ReportResponse.model_validate_json(self._request("POST", "/manoeuvres/report", body).content)

@@ -23,12 +23,14 @@ from pydantic import ValidationError
 from frontend.client import ApiError, RudderLabClient
 from frontend.panels import controls as controls_panel
 from frontend.panels import linear as linear_panel
+from frontend.panels import manoeuvres as manoeuvres_panel
 from frontend.panels import parameters as parameters_panel
 from frontend.panels.plots import Plots, Run, run_from, stride
 from frontend.scene import ShipScene
 from frontend.state import ParameterEdit, Playback, Settings, SettingsError, to_request
 from shared_models import VesselDetail, VesselSummary
 from shared_models.linearization import LinearizationRequest, LinearizationResponse
+from shared_models.manoeuvres import ManoeuvreResponse, ReportRequest, ReportResponse
 from shared_models.simulation import SimulationResponse
 
 DEBOUNCE_S = 0.05  # coalesce a burst of slider updates (the browser sends one per ~50 ms)
@@ -99,6 +101,11 @@ class Session:
             self.plots = Plots(gui)
         with tabs.add_tab("Linear model", viser.Icon.MATH_FUNCTION):
             self.linear = linear_panel.build(gui)
+        with tabs.add_tab("Manoeuvres", viser.Icon.ROUTE):
+            self.manoeuvres = manoeuvres_panel.build(gui)
+        self.manoeuvre: ManoeuvreResponse | None = None
+        self.report: ReportResponse | None = None
+        self._manoeuvre_busy = threading.Lock()
         self.scene = ShipScene(client)
         self._wire()
         self._worker = threading.Thread(
@@ -203,6 +210,20 @@ class Session:
             if p.params:
                 p.show(self.settings)
             self.request_run(self._read())
+
+        m = self.manoeuvres
+
+        @m.kind.on_update
+        def _(_: viser.GuiEvent) -> None:
+            m.show_fields_for(m.selected_kind(), self._steering_defaults()[0])
+
+        @m.run.on_click
+        def _(_: viser.GuiEvent) -> None:
+            self._start_manoeuvre(report=False)
+
+        @m.report.on_click
+        def _(_: viser.GuiEvent) -> None:
+            self._start_manoeuvre(report=True)
 
         @self.play.on_click
         def _(_: viser.GuiEvent) -> None:
@@ -353,6 +374,8 @@ class Session:
         self.scene.build(vessel_id, particulars)
         self.baseline = None
         c.clear_pin.disabled = True
+        with self._quietly():
+            self.manoeuvres.show_fields_for(self.manoeuvres.selected_kind(), detail.steering.max_angle_deg)
 
     def _run(self, settings: Settings, t_request: float) -> None:
         self.status.content = "_Simulating…_"
@@ -418,6 +441,79 @@ class Session:
         self.plots.show_track(current, self.baseline, self.linear_run, 0.0)
         if linearization is not None:
             self.linear.show(linearization)
+
+    # --- manoeuvres ------------------------------------------------------------------------------------
+
+    def _start_manoeuvre(self, report: bool) -> None:
+        """Run a manoeuvre (or the report) off the callback thread; a click while one runs is ignored."""
+        if not self._manoeuvre_busy.acquire(blocking=False):
+            return
+        threading.Thread(
+            target=self._manoeuvre_job,
+            args=(report,),
+            name=f"rudderlab-manoeuvre-{self.client_id}",
+            daemon=True,
+        ).start()
+
+    def _manoeuvre_job(self, report: bool) -> None:
+        m = self.manoeuvres
+        kind = m.selected_kind()
+        try:
+            m.busy(True, "the standard report" if report else manoeuvres_panel.KIND_LABELS[kind].lower())
+            run = to_request(self._read())
+            if report:
+                rep = self.api.report(
+                    ReportRequest(
+                        vessel=run.vessel,
+                        speed_m_s=run.initial_speed_m_s,
+                        steering=run.steering,
+                        parameters=run.parameters,
+                        parameter_scale=run.parameter_scale,
+                    )
+                )
+                self.report = rep
+                m.show_report(rep)
+            else:
+                req = manoeuvres_panel.request_for(
+                    run, kind, str(m.side.value), float(m.rudder.value), float(m.heading.value)
+                )
+                resp = self.api.manoeuvre(req)
+                self.manoeuvre = resp
+                m.show(resp)
+                if m.play.value and resp.time_s and resp.series is not None:
+                    self._play(run_from(resp.time_s, resp.series.model_dump()), resp.time_s[-1])
+                    self.status.content = (
+                        f"Manoeuvre: {manoeuvres_panel.KIND_LABELS[kind]} ({req.side}), "
+                        f"{len(resp.time_s)} samples, backend {resp.compute_ms:.0f} ms — playing in 3D"
+                    )
+            self._clear_error()
+        except ApiError as err:
+            m.text.content = f"⚠ {err}"
+            self._notify_error("The manoeuvre failed", str(err))
+        except (ValidationError, SettingsError) as err:
+            m.text.content = f"⚠ {error_text(err)}"
+            self._notify_error("Check the manoeuvre settings", error_text(err))
+        except Exception as err:  # the dashboard must never die with a tab open
+            self._notify_error("Unexpected error", f"{type(err).__name__}: {err}")
+        finally:
+            m.busy(False)
+            self._manoeuvre_busy.release()
+            with self.changed:
+                self.changed.notify_all()
+
+    def _play(self, run: Run, end_s: float) -> None:
+        """Show ``run`` as the current time history (3D view, plots) from its start."""
+        with self._lock:
+            self.current_run = run
+            self.linear_run = None  # the linear overlay belongs to the Run tab's command
+            self.playback.time_s = 0.0
+            self.playback.playing = True
+        with self._quietly(), self.client.atomic():
+            self.scrub.max = float(end_s) if end_s > 0 else 1.0
+            self.scrub.value = 0.0
+            self.plots.show(run, self.baseline, None, 0.0)
+        self._show_play_state()
+        self.plots.show_track(run, self.baseline, None, 0.0)
 
     def _refresh_plots(self) -> None:
         with self._lock:

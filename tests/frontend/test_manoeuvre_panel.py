@@ -1,0 +1,98 @@
+"""The manoeuvres panel: its figures and tables from real backend answers, and the session driving it."""
+
+from __future__ import annotations
+
+import httpx
+import numpy as np
+import pytest
+
+from frontend.panels import manoeuvres as panel
+from frontend.session import Session
+from shared_models.manoeuvres import ManoeuvreResponse, ReportResponse
+from tests.frontend.test_session import session, wait_for  # the session fixture
+
+__all__ = ["session"]
+
+
+def manoeuvre(client: httpx.Client, body: dict[str, object]) -> ManoeuvreResponse:
+    resp = client.post("/manoeuvres", json=body)
+    assert resp.status_code == 200, resp.text
+    return ManoeuvreResponse.model_validate_json(resp.content)
+
+
+@pytest.mark.parametrize("side", ["port", "starboard"])
+def test_turning_figure_dimensions_match_the_track(client: httpx.Client, side: str) -> None:
+    """The panel's execute-frame track (its own numpy) passes through the backend's advance and transfer
+    at the 90 deg time, and the dimension lines carry the backend's values."""
+    resp = manoeuvre(client, {"vessel": "container_rpmm", "kind": "turning_circle", "side": side})
+    across, along = panel.execute_frame(resp)
+    h90 = resp.metrics.heading_marks[0]
+    t = np.asarray(resp.time_s)
+    t90 = resp.execute_s + h90.time_s
+    sign = 1.0 if side == "starboard" else -1.0
+    assert float(np.interp(t90, t, along)) == pytest.approx(h90.advance_m, rel=1e-9)
+    assert float(np.interp(t90, t, across)) == pytest.approx(sign * h90.transfer_m, rel=1e-9)
+    fig = panel.turning_figure(resp)
+    traces = {tr.name: tr for tr in fig.data}
+    assert list(traces["advance"].y) == pytest.approx([0.0, resp.metrics.advance_m])
+    assert list(traces["tactical diameter"].x) == pytest.approx(
+        [0.0, sign * resp.metrics.tactical_diameter_m]
+    )
+    text = panel.metrics_markdown(resp)
+    assert f"{resp.metrics.tactical_diameter_m:.1f} m" in text and "IMO criterion" in text
+
+
+def test_zigzag_figure_marks_the_overshoots(client: httpx.Client) -> None:
+    resp = manoeuvre(
+        client, {"vessel": "naval_vessel", "kind": "zigzag", "rudder_deg": 20, "heading_deg": 20}
+    )
+    fig = panel.zigzag_figure(resp)
+    marks = next(tr for tr in fig.data if tr.name == "overshoots")
+    o = resp.metrics.overshoots
+    assert list(marks.y) == pytest.approx([x.heading_change_deg for x in o])
+    assert list(marks.text) == [f"{x.angle_deg:.1f}°" for x in o]
+    # the switching headings are drawn at +-20 deg
+    assert sorted(s.y0 for s in fig.layout.shapes) == pytest.approx([-20.0, 20.0])
+    assert "✅ pass" in panel.metrics_markdown(resp)  # 20/20 first overshoot 3.4 deg <= 25 deg
+
+
+def test_spiral_and_pullout_figures(client: httpx.Client) -> None:
+    sp = manoeuvre(
+        client, {"vessel": "naval_vessel", "kind": "spiral", "spiral_angles_deg": [10, 5, 0], "hold_s": 120}
+    )
+    fig = panel.spiral_figure(sp)
+    down = next(tr for tr in fig.data if tr.name == "down branch")
+    assert list(down.x) == pytest.approx([10, 5, 0, -5, -10])
+    po = manoeuvre(client, {"vessel": "naval_vessel", "kind": "pullout"})
+    assert panel.pullout_figure(po).layout.shapes[0].y0 == pytest.approx(po.metrics.residual_yaw_rate_deg_s)
+
+
+def test_session_runs_a_manoeuvre_and_the_report(session: Session) -> None:
+    m = session.manoeuvres
+    m.kind.value = panel.KIND_LABELS["zigzag"]  # as the user picking it
+    assert m.rudder.value == 10.0 and m.heading.visible and m.rudder.visible
+    session._start_manoeuvre(report=False)  # the button's callback
+    wait_for(session, lambda: session.manoeuvre is not None)
+    resp = session.manoeuvre
+    assert resp is not None and resp.kind == "zigzag" and resp.time_s is not None
+    assert "overshoot 1" in m.text.content and "10/10 zig-zag first overshoot" in m.text.content
+    # the manoeuvre plays in the 3D view and the time-history plots
+    assert session.current_run is not None
+    assert session.current_run.time_s[-1] == pytest.approx(resp.time_s[-1])
+    assert session.scrub.max == pytest.approx(resp.time_s[-1])
+    session._start_manoeuvre(report=True)
+    wait_for(session, lambda: session.report is not None)
+    rep: ReportResponse = session.report  # type: ignore[assignment]
+    assert len(rep.criteria) == 6
+    assert "❌ **fail**" in m.text.content  # the naval vessel's tactical diameter: 6.5 L > 5 L
+    assert "astern" in m.text.content
+    assert not m.run.disabled and not m.report.disabled
+
+
+def test_session_reports_a_refused_manoeuvre(session: Session) -> None:
+    m = session.manoeuvres
+    m.kind.value = panel.KIND_LABELS["turning_circle"]
+    m.rudder.value = 60.0  # beyond the naval vessel's 45 deg limit
+    session._start_manoeuvre(report=False)
+    wait_for(session, lambda: any(t == "The manoeuvre failed" for t, _ in session.notifications))
+    assert "rudder" in session.notifications[-1][1] and "45" in session.notifications[-1][1]
