@@ -60,7 +60,7 @@ def criteria_table(items: list[Criterion]) -> list[str]:
         return []
     rows = ["| IMO criterion | value | limit | |", "| --- | --- | --- | --- |"]
     for c in items:
-        verdict = {True: "✅ pass", False: "❌ **fail**", None: "– no value"}[c.passed]
+        verdict = {True: "✓ pass", False: "✗ **fail**", None: "– no value"}[c.passed]
         rows.append(f"| {c.name} | {_f(c.value, 2)} {c.unit} | {c.limit:.2f} {c.unit} | {verdict} |")
     return rows
 
@@ -322,7 +322,7 @@ def zigzag_figure(resp: ManoeuvreResponse) -> go.Figure:
                 textposition="top center",
             )
         )
-    return _layout(fig, "Zig-zag: heading and rudder, overshoots marked", "time (s)", "deg")
+    return _layout(fig, "Zig-zag: heading, rudder, overshoots", "time (s)", "deg")
 
 
 def pullout_figure(resp: ManoeuvreResponse) -> go.Figure:

@@ -53,7 +53,7 @@ def test_zigzag_figure_marks_the_overshoots(client: httpx.Client) -> None:
     assert list(marks.text) == [f"{x.angle_deg:.1f}°" for x in o]
     # the switching headings are drawn at +-20 deg
     assert sorted(s.y0 for s in fig.layout.shapes) == pytest.approx([-20.0, 20.0])
-    assert "✅ pass" in panel.metrics_markdown(resp)  # 20/20 first overshoot 3.4 deg <= 25 deg
+    assert "✓ pass" in panel.metrics_markdown(resp)  # 20/20 first overshoot 3.4 deg <= 25 deg
 
 
 def test_spiral_and_pullout_figures(client: httpx.Client) -> None:
@@ -84,7 +84,7 @@ def test_session_runs_a_manoeuvre_and_the_report(session: Session) -> None:
     wait_for(session, lambda: session.report is not None)
     rep: ReportResponse = session.report  # type: ignore[assignment]
     assert len(rep.criteria) == 6
-    assert "❌ **fail**" in m.text.content  # the naval vessel's tactical diameter: 6.5 L > 5 L
+    assert "✗ **fail**" in m.text.content  # the naval vessel's tactical diameter: 6.5 L > 5 L
     assert "astern" in m.text.content
     assert not m.run.disabled and not m.report.disabled
 

@@ -76,6 +76,15 @@ def open_tab(browser: object, dash: Dashboard) -> tuple[Page, Session]:
     return page, dash.sessions[new.pop()]
 
 
+def choose(page: Page, label: str, option: str) -> None:
+    """Pick ``option`` in the dropdown labelled ``label``, as a user does."""
+    page.locator(
+        f"xpath=//label[normalize-space(text())='{label}']/ancestor::div[contains(@class,"
+        "'mantine-Flex-root')][1]//input[@role='combobox']"
+    ).first.click()
+    page.get_by_role("option", name=option, exact=True).click()
+
+
 def number_input(page: Page, label: str):  # type: ignore[no-untyped-def]
     return page.locator(
         f"xpath=//label[normalize-space(text())='{label}']/ancestor::div[contains(@class,'mantine-Flex-root')][1]"
@@ -195,6 +204,33 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     page.get_by_text("Linear model", exact=True).click()
     page.wait_for_function("document.body.innerText.includes('Non-minimum-phase')", timeout=30_000)
     shot(page, "04_container_linear_model")
+
+    # a standard manoeuvre from its tab: the container ship's 10/10 zig-zag, then its turning circle
+    page.get_by_text("Manoeuvres", exact=True).click()
+    choose(page, "Manoeuvre", "Zig-zag")
+    page.wait_for_function("document.body.innerText.includes('Switch heading')", timeout=30_000)
+    page.get_by_role("button", name="Run manoeuvre").click()
+    page.wait_for_function("document.body.innerText.includes('overshoot 1')", timeout=60_000)
+    resp = session.manoeuvre
+    assert resp is not None and resp.kind == "zigzag" and resp.vessel == "container_rpmm"
+    assert session.current_run is not None and session.current_run.time_s[-1] == pytest.approx(
+        resp.time_s[-1]
+    )
+    page.locator(".js-plotly-plot >> visible=true").last.scroll_into_view_if_needed()
+    page.wait_for_timeout(1500)
+    shot(page, "07_container_zigzag_10_10")
+    choose(page, "Manoeuvre", "Turning circle")
+    page.get_by_role("button", name="Run manoeuvre").click()
+    page.wait_for_function("document.body.innerText.includes('tactical diameter')", timeout=60_000)
+    assert session.manoeuvre is not None and session.manoeuvre.kind == "turning_circle"
+    page.locator(".js-plotly-plot >> visible=true").last.scroll_into_view_if_needed()
+    page.wait_for_timeout(1500)
+    shot(page, "08_container_turning_circle")
+    page.get_by_role("button", name="Standard report (IMO)").click()
+    page.wait_for_function("document.body.innerText.includes('Standard manoeuvres')", timeout=90_000)
+    assert session.report is not None and len(session.report.criteria) == 6
+    page.get_by_text("Standard manoeuvres", exact=False).first.scroll_into_view_if_needed()
+    shot(page, "09_container_imo_report")
     page.close()
 
 
