@@ -327,15 +327,8 @@ def _metrics(o: manoeuvres.Outcome) -> ManoeuvreMetrics:
                 for m in tm.marks
             ],
         )
-    phi = o.result.series.get("phi")
-    if phi is not None and phi.size:  # the largest heel after the rudder order, for every manoeuvre
-        after = o.result.time >= o.t_execute
-        if np.any(after):
-            i = int(np.argmax(np.abs(phi[after])))
-            out.update(
-                max_heel_deg=float(phi[after][i]) * _DEG,
-                max_heel_time_s=float(o.result.time[after][i]) - o.t_execute,
-            )
+    if o.max_heel is not None:  # the largest heel after the rudder order, for every manoeuvre
+        out.update(max_heel_deg=o.max_heel[0] * _DEG, max_heel_time_s=o.max_heel[1])
     it = o.initial
     if it is not None:
         out.update(

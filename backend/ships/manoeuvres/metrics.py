@@ -61,6 +61,15 @@ def refine_peak(t: np.ndarray, y: np.ndarray, i: int) -> tuple[float, float]:
     return float(t[i] + x * h0), float(y[i] - b * b / (4.0 * a))
 
 
+def largest_magnitude(t: np.ndarray, y: np.ndarray, t_from: float) -> tuple[float, float] | None:
+    """(signed value, time after ``t_from``) of the sample of largest |y| at or after ``t_from``."""
+    after = t >= t_from
+    if not np.any(after):
+        return None
+    i = int(np.argmax(np.abs(y[after])))
+    return float(y[after][i]), float(t[after][i]) - t_from
+
+
 def path_length(north: np.ndarray, east: np.ndarray) -> np.ndarray:
     """Cumulative distance travelled along the track (sum of chords), 0 at the first sample."""
     seg = np.hypot(np.diff(north), np.diff(east))
@@ -190,11 +199,8 @@ def turning_metrics(
             beta = float(np.mean(np.arctan2(v[w], u[w])))
         if phi is not None:
             heel_ss = float(np.mean(phi[w]))
-    heel_max = heel_time = None
-    if phi is not None and np.any(after):
-        i = int(np.argmax(np.abs(phi[after])))
-        heel_max = float(phi[after][i])
-        heel_time = float(t[after][i]) - t_execute
+    largest = None if phi is None else largest_magnitude(t, phi, t_execute)
+    heel_max, heel_time = largest if largest is not None else (None, None)
     return TurningMetrics(
         side=side,
         marks=tuple(marks),

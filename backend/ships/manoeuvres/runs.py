@@ -97,6 +97,12 @@ class Outcome:
     criteria: tuple[criteria.Criterion, ...] = ()
     messages: tuple[str, ...] = ()
 
+    @property
+    def max_heel(self) -> tuple[float, float] | None:
+        """(signed heel of largest magnitude (rad), time after the rudder order (s)); None without roll."""
+        phi = self.result.series.get("phi")
+        return None if phi is None else metrics.largest_magnitude(self.result.time, phi, self.t_execute)
+
 
 def _sign(side: str) -> float:
     if side not in ("port", "starboard"):
