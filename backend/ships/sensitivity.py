@@ -1,0 +1,413 @@
+"""Single-parameter sensitivity study (P&B section 8.2, eqs. (57)-(58), Tables 1-2).
+
+Each parameter is changed alone by each percentage; every run is compared with the nominal run of the
+same test through the sensitivity functionals
+
+    J_roll     = | 100 (sum_t p~^2 + phi~^2 - sum_t p^2 + phi^2) / sum_t p^2 + phi^2 |,   eq. (57)
+    J_steering = | 100 (sum_t v~^2 + r~^2   - sum_t v^2 + r^2)   / sum_t v^2 + r^2 |,     eq. (58)
+
+summed over the samples t = 0, dt, ..., N of the run (SI: m/s, rad/s, rad; the roll sum is the same in
+degrees, the steering sum is not, since v and r have different units: see docs/sensitivity.md).
+
+The study runs on the batched integrator (:func:`backend.ships.simulate.simulate_batch`): one batch per
+test and chunk, the nominal run included in the test's first chunk. :func:`iter_study` yields the rows
+chunk by chunk, so a caller can report progress and stop between chunks; :func:`run_study` collects them.
+
+A diverged run (capsize, speed collapse, non-finite state) has no J: its row carries ``J = None`` and
+``status = "diverged"`` with the integrator's message. If a test's nominal run diverges, every row of that
+test has ``status = "baseline_diverged"``. A vessel without roll (no ``p``/``phi``) has ``J_roll = None``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from backend.ships import commands, simulate
+from backend.ships.vessels.base import Vessel
+
+DEFAULT_CHANGES_PERCENT = (-50.0, -10.0, 10.0, 50.0)
+DEFAULT_DURATION = 150.0  # s, both P&B tests
+DEFAULT_SAMPLE_TIME = 0.1  # s, the sampling of the sums in (57)-(58)
+MAX_CHANGE_PERCENT = 1000.0
+MAX_RUNS = 20_000
+# Integration work of one study, in RK4 steps: 20 000 runs of 150 s at 0.1 s (about a minute on 2 cores).
+MAX_STEPS = 20_000 * 1500
+# Samples held in memory by one batch (x 8 channels x 8 bytes: about 25 MB).
+CHUNK_SAMPLES = 400_000
+LATERAL_FORCES = ("Y", "K", "N")  # the sway, roll and yaw equations: the rows of P&B Tables 1-2
+
+
+class StudyError(ValueError):
+    """A study setting is unusable; ``field`` names it (``parameters``, ``changes_percent``, ...)."""
+
+    def __init__(self, message: str, field: str, allowed: tuple[str, ...] = ()) -> None:
+        super().__init__(message)
+        self.field = field
+        self.allowed = allowed
+
+
+@dataclass(frozen=True)
+class Test:
+    """A named rudder test. ``command(duration)`` builds the command for a run of ``duration`` s."""
+
+    name: str
+    description: str
+    command: Callable[[float], commands.Command]
+
+
+def _chirp(duration: float) -> commands.Command:
+    return commands.Chirp(math.radians(5.0), 10.0, 6.0, duration)
+
+
+TESTS: Mapping[str, Test] = {
+    "step": Test(
+        "step",
+        "P&B test 1: a 10 deg rudder step towards port (delta_c = +10 deg from t = 0).",
+        lambda _duration: commands.Step(math.radians(10.0)),
+    ),
+    "chirp": Test(
+        "chirp",
+        "P&B test 2: a 5 deg sine whose period varies linearly from 10 s to 6 s over the run "
+        "(integrated phase).",
+        _chirp,
+    ),
+}
+
+
+def default_parameters(vessel: Vessel) -> tuple[str, ...]:
+    """Every hydrodynamic coefficient of the sway, roll and yaw equations that is not zero, in table order.
+
+    For the naval vessel these are the 27 rows of P&B Tables 1-2 (Table 8's non-zero Y, K and N hull
+    coefficients); added masses, the rudder, resistance and the surge equation (X_vr) are left out, as in
+    the report, but any parameter can be named explicitly.
+    """
+    published = vessel.table.published
+    return tuple(
+        p.name
+        for p in vessel.table
+        if p.group == "hydrodynamic"
+        and p.name.partition("_")[0] in LATERAL_FORCES
+        and published[p.name] != 0.0
+    )
+
+
+@dataclass(frozen=True)
+class Study:
+    """A validated study: which parameters, changes (%) and tests, and the run settings (SI)."""
+
+    vessel: Vessel
+    parameters: tuple[str, ...]
+    changes_percent: tuple[float, ...]
+    tests: tuple[str, ...]
+    duration: float
+    sample_time: float
+    speed: float
+
+    @property
+    def runs_per_test(self) -> int:
+        return 1 + len(self.parameters) * len(self.changes_percent)
+
+    @property
+    def n_runs(self) -> int:
+        """Runs of the whole study, nominal runs included."""
+        return len(self.tests) * self.runs_per_test
+
+    @property
+    def samples_per_run(self) -> int:
+        return math.floor(self.duration / self.sample_time + 1e-9) + 1
+
+    @property
+    def steps_per_run(self) -> int:
+        """RK4 steps of one run (before a faster user-set servo refines the step)."""
+        n_sub = max(1, math.ceil(self.sample_time / simulate.MAX_STEP - 1e-9))
+        return (self.samples_per_run - 1) * n_sub
+
+    @property
+    def n_steps(self) -> int:
+        return self.n_runs * self.steps_per_run
+
+
+def _unique(values: Sequence[object], field: str) -> None:
+    seen: set[object] = set()
+    for i, v in enumerate(values):
+        if v in seen:
+            raise StudyError(f"{field}[{i}] = {v!r} is given twice", f"{field}.{i}")
+        seen.add(v)
+
+
+def plan(
+    vessel: Vessel,
+    parameters: Sequence[str] | None = None,
+    changes_percent: Sequence[float] = DEFAULT_CHANGES_PERCENT,
+    tests: Sequence[str] = ("step", "chirp"),
+    *,
+    duration: float = DEFAULT_DURATION,
+    sample_time: float = DEFAULT_SAMPLE_TIME,
+    speed: float | None = None,
+    max_runs: int = MAX_RUNS,
+    max_steps: int = MAX_STEPS,
+) -> Study:
+    """Check the settings and return the :class:`Study`; raises :class:`StudyError` naming the field.
+
+    ``parameters`` None: :func:`default_parameters`. Any parameter of the vessel's table may be named
+    (a zero coefficient stays zero, so its J is 0). Changes must be finite and > -100 % (a scale factor
+    1 + change/100 > 0 keeps the sign of the coefficient). ``speed`` None: the vessel's nominal speed.
+    """
+    names = default_parameters(vessel) if parameters is None else tuple(parameters)
+    if not names:
+        raise StudyError("at least one parameter is needed", "parameters")
+    for i, name in enumerate(names):
+        if name not in vessel.table:
+            raise StudyError(
+                f"unknown parameter {name!r} of {vessel.id}; valid names: {', '.join(vessel.table.names)}",
+                f"parameters.{i}",
+                vessel.table.names,
+            )
+    _unique(names, "parameters")
+    changes = tuple(float(c) for c in changes_percent)
+    if not changes:
+        raise StudyError("at least one change is needed", "changes_percent")
+    for i, c in enumerate(changes):
+        if not math.isfinite(c) or c <= -100.0 or c > MAX_CHANGE_PERCENT:
+            raise StudyError(
+                f"changes_percent[{i}] must be finite, > -100 and <= {MAX_CHANGE_PERCENT:g}, got {c}",
+                f"changes_percent.{i}",
+            )
+    _unique(changes, "changes_percent")
+    test_names = tuple(tests)
+    if not test_names:
+        raise StudyError("at least one test is needed", "tests")
+    for i, t in enumerate(test_names):
+        if t not in TESTS:
+            raise StudyError(f"unknown test {t!r}; tests: {', '.join(TESTS)}", f"tests.{i}", tuple(TESTS))
+    _unique(test_names, "tests")
+    for name, value in (("duration", duration), ("sample_time", sample_time)):
+        if not math.isfinite(value) or value <= 0.0:
+            raise StudyError(f"{name} must be a finite number > 0, got {value}", name)
+    if sample_time > duration:
+        raise StudyError("sample_time must not exceed duration", "sample_time")
+    approach = vessel.nominal_speed if speed is None else float(speed)
+    if not math.isfinite(approach) or approach <= 0.0:
+        raise StudyError(f"speed must be a finite number > 0, got {speed}", "speed")
+    study = Study(vessel, names, changes, test_names, float(duration), float(sample_time), approach)
+    if study.n_runs > max_runs:
+        raise StudyError(
+            f"the study needs {study.n_runs} runs ({len(test_names)} tests x (1 + {len(names)} parameters "
+            f"x {len(changes)} changes)); at most {max_runs}",
+            "parameters",
+        )
+    if study.n_steps > max_steps:
+        raise StudyError(
+            f"the study needs {study.n_steps} integration steps ({study.n_runs} runs x "
+            f"{study.steps_per_run}); at most {max_steps} (e.g. {max_steps // 1500} runs of 150 s at 0.1 s)",
+            "duration",
+        )
+    return study
+
+
+@dataclass(frozen=True)
+class Baseline:
+    """The nominal run of one test: its status and the sums of eqs. (57)-(58) (None without roll)."""
+
+    test: str
+    status: str  # "ok" or "diverged"
+    message: str | None
+    roll_sum: float | None  # sum_t p^2 + phi^2 (rad^2/s^2 + rad^2)
+    steering_sum: float | None  # sum_t v^2 + r^2 (m^2/s^2 + rad^2/s^2)
+
+
+@dataclass(frozen=True)
+class Row:
+    """One run: ``parameter`` changed by ``change_percent`` under ``test``.
+
+    ``J_roll`` and ``J_steering`` are eqs. (57)-(58) in percent; ``roll_change`` and ``steering_change``
+    the same without the modulus (> 0: more roll or sway/yaw energy than nominal). None when the run or
+    its nominal run diverged, or the vessel has no roll.
+    """
+
+    parameter: str
+    test: str
+    change_percent: float
+    J_roll: float | None
+    J_steering: float | None
+    roll_change: float | None
+    steering_change: float | None
+    status: str  # "ok", "diverged" or "baseline_diverged"
+    message: str | None
+
+
+def sums(series: Mapping[str, np.ndarray]) -> tuple[float | None, float | None]:
+    """(sum p^2 + phi^2, sum v^2 + r^2) over the samples; None for a sum whose channels are missing."""
+    roll = None
+    if "p" in series and "phi" in series:
+        roll = float(np.sum(series["p"] ** 2) + np.sum(series["phi"] ** 2))
+    steering = None
+    if "v" in series and "r" in series:
+        steering = float(np.sum(series["v"] ** 2) + np.sum(series["r"] ** 2))
+    return roll, steering
+
+
+def relative_change(perturbed: float | None, nominal: float | None) -> float | None:
+    """100 (perturbed - nominal) / nominal, the signed quantity inside the modulus of (57)-(58)."""
+    if perturbed is None or nominal is None or nominal == 0.0:
+        return None
+    return 100.0 * (perturbed - nominal) / nominal
+
+
+def _abs(x: float | None) -> float | None:
+    return None if x is None else abs(x)
+
+
+def _row(study_test: str, name: str, change: float, res: simulate.SimulationResult, base: Baseline) -> Row:
+    if base.status != "ok":
+        msg = f"the nominal run diverged: {base.message}"
+        return Row(name, study_test, change, None, None, None, None, "baseline_diverged", msg)
+    if res.status != "ok":
+        return Row(name, study_test, change, None, None, None, None, "diverged", res.message)
+    roll, steering = sums(res.series)
+    dr = relative_change(roll, base.roll_sum)
+    ds = relative_change(steering, base.steering_sum)
+    return Row(name, study_test, change, _abs(dr), _abs(ds), dr, ds, "ok", None)
+
+
+def chunk_size(study: Study, max_runs: int | None = None) -> int:
+    """Runs per batch: as many as fit in :data:`CHUNK_SAMPLES`, at most ``max_runs``, at least 1."""
+    n = max(1, CHUNK_SAMPLES // study.samples_per_run)
+    return max(1, min(n, max_runs)) if max_runs is not None else n
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """What one batch produced: the test's baseline (in the test's first chunk) and its rows."""
+
+    baseline: Baseline | None
+    rows: tuple[Row, ...]
+    runs: int  # runs integrated in this chunk, the nominal one included
+
+
+def iter_study(study: Study, max_chunk_runs: int | None = None) -> Iterator[Chunk]:
+    """Run ``study`` test by test, one :func:`simulate_batch` per chunk; rows come in plan order
+    (test, parameter, change). Stop iterating to cancel: no work is done ahead of the consumer."""
+    size = chunk_size(study, max_chunk_runs)
+    plan_rows = [(p, c) for p in study.parameters for c in study.changes_percent]
+    for test_name in study.tests:
+        command = TESTS[test_name].command(study.duration)
+        base: Baseline | None = None
+        start = 0
+        while base is None or start < len(plan_rows):
+            first = base is None
+            take = plan_rows[start : start + size - (1 if first else 0)]
+            variants = [simulate.Variant(scales={p: 1.0 + c / 100.0}) for p, c in take]
+            if first:
+                variants.insert(0, simulate.Variant())
+            results = simulate.simulate_batch(
+                study.vessel,
+                command,
+                variants,
+                duration=study.duration,
+                sample_time=study.sample_time,
+                speed=study.speed,
+            )
+            new_base = None
+            if base is None:
+                nominal = results.pop(0)
+                roll, steering = sums(nominal.series) if nominal.status == "ok" else (None, None)
+                base = new_base = Baseline(test_name, nominal.status, nominal.message, roll, steering)
+            ref = base
+            rows = tuple(_row(test_name, p, c, r, ref) for (p, c), r in zip(take, results, strict=True))
+            yield Chunk(new_base, rows, len(variants))
+            start += len(take)
+
+
+@dataclass(frozen=True)
+class SummaryColumn:
+    """One |change| of the Tables 1-2 layout: J at -m and +m % and the larger of the two (None if absent
+    or diverged). A 0 % change is reported as +0."""
+
+    magnitude: float
+    J_roll: float | None
+    J_roll_minus: float | None
+    J_roll_plus: float | None
+    J_steering: float | None
+    J_steering_minus: float | None
+    J_steering_plus: float | None
+
+
+@dataclass(frozen=True)
+class SummaryRow:
+    """A parameter under a test, ranked by ``influence`` (1 = most influential within the test)."""
+
+    rank: int
+    parameter: str
+    test: str
+    influence: float | None  # the ranking measure; None if a run diverged (ranked first)
+    diverged: bool
+    columns: tuple[SummaryColumn, ...]
+
+
+RANK_BY = ("max", "roll", "steering")
+
+
+def _max(values: Sequence[float | None]) -> float | None:
+    present = [v for v in values if v is not None]
+    return max(present) if present else None
+
+
+def summarize(study: Study, rows: Sequence[Row], rank_by: str = "max") -> list[SummaryRow]:
+    """The Tables 1-2 layout: per test and parameter, one column per |change| (largest first), ranked.
+
+    ``rank_by``: "max" orders by the largest of J_roll and J_steering over the changes, "roll" by J_roll,
+    "steering" by J_steering. A parameter with a diverged run is ranked first (a change that breaks the
+    model is the strongest influence there is); ties keep table order.
+    """
+    if rank_by not in RANK_BY:
+        raise StudyError(f"rank_by must be one of {', '.join(RANK_BY)}, got {rank_by!r}", "rank_by")
+    by_key = {(r.test, r.parameter, r.change_percent): r for r in rows}
+    magnitudes = sorted({abs(c) for c in study.changes_percent}, reverse=True)
+    out: list[SummaryRow] = []
+    for test in study.tests:
+        entries: list[tuple[bool, float, int, str, tuple[SummaryColumn, ...]]] = []
+        for order, name in enumerate(study.parameters):
+            mine = [by_key.get((test, name, c)) for c in study.changes_percent]
+            if any(r is None for r in mine):
+                continue  # not computed yet (a running job): summarise complete parameters only
+            diverged = any(r is not None and r.status != "ok" for r in mine)
+            columns = []
+            for m in magnitudes:
+                minus = by_key.get((test, name, -m)) if m != 0 else None
+                plus = by_key.get((test, name, m))
+                jr = (minus.J_roll if minus else None, plus.J_roll if plus else None)
+                js = (minus.J_steering if minus else None, plus.J_steering if plus else None)
+                columns.append(SummaryColumn(m, _max(jr), jr[0], jr[1], _max(js), js[0], js[1]))
+            roll = _max([c.J_roll for c in columns])
+            steer = _max([c.J_steering for c in columns])
+            measure = {"max": _max([roll, steer]), "roll": roll, "steering": steer}[rank_by]
+            entries.append((diverged, -1.0 if measure is None else measure, order, name, tuple(columns)))
+        entries.sort(key=lambda e: (not e[0], -e[1], e[2]))
+        for rank, (diverged, measure, _, name, cols) in enumerate(entries, start=1):
+            influence = None if diverged or measure < 0 else measure
+            out.append(SummaryRow(rank, name, test, influence, diverged, cols))
+    return out
+
+
+@dataclass(frozen=True)
+class StudyResult:
+    study: Study
+    baselines: tuple[Baseline, ...]
+    rows: tuple[Row, ...]
+    summary: tuple[SummaryRow, ...]
+
+
+def run_study(study: Study, rank_by: str = "max") -> StudyResult:
+    """The whole study at once (see :func:`iter_study`)."""
+    baselines: list[Baseline] = []
+    rows: list[Row] = []
+    for chunk in iter_study(study):
+        if chunk.baseline is not None:
+            baselines.append(chunk.baseline)
+        rows.extend(chunk.rows)
+    return StudyResult(study, tuple(baselines), tuple(rows), tuple(summarize(study, rows, rank_by)))
