@@ -4,6 +4,12 @@ Angles in degrees and everything else SI at this boundary, with the unit in the 
 """
 
 from shared_models.common import ErrorBody, ErrorItem, Health
+from shared_models.sensitivity import (
+    SensitivityJob,
+    SensitivityOptions,
+    SensitivityRequest,
+    SensitivityResponse,
+)
 from shared_models.vessels import ParameterInfo, SteeringInfo, VesselDetail, VesselSummary
 
 __all__ = [
@@ -11,6 +17,10 @@ __all__ = [
     "ErrorItem",
     "Health",
     "ParameterInfo",
+    "SensitivityJob",
+    "SensitivityOptions",
+    "SensitivityRequest",
+    "SensitivityResponse",
     "SteeringInfo",
     "VesselDetail",
     "VesselSummary",

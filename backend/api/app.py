@@ -11,8 +11,8 @@ from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 
 from backend import __version__
-from backend.api import errors
-from backend.api.routes import dynamics, health, linearizations, simulations, vessels
+from backend.api import errors, jobs
+from backend.api.routes import dynamics, health, linearizations, sensitivity, simulations, vessels
 from backend.ships import simulate
 
 API_PREFIX = "/api/v1"
@@ -20,14 +20,18 @@ DEFAULT_ORIGINS = "http://127.0.0.1:8080,http://localhost:8080"  # the dashboard
 
 
 @asynccontextmanager
-async def lifespan(_: FastAPI) -> AsyncIterator[None]:
+async def lifespan(app: FastAPI) -> AsyncIterator[None]:
     # numba compiles the kernels on first use (~5 s); do it now, off the event loop, so /health answers
     # at once and the first user request does not pay for it.
     threading.Thread(target=simulate.warm_up, name="rudderlab-warm-up", daemon=True).start()
     yield
+    app.state.sensitivity_jobs.shutdown()
 
 
-def create_app(cors_origins: str | None = None) -> FastAPI:
+def create_app(
+    cors_origins: str | None = None, sensitivity_settings: jobs.SensitivitySettings | None = None
+) -> FastAPI:
+    """The app; ``sensitivity_settings`` None reads them from the environment (``jobs.py``)."""
     app = FastAPI(
         title="RudderLab",
         version=__version__,
@@ -45,13 +49,16 @@ def create_app(cors_origins: str | None = None) -> FastAPI:
     app.add_middleware(
         CORSMiddleware,
         allow_origins=[o.strip() for o in origins.split(",") if o.strip()],
-        allow_methods=["GET", "POST"],
+        allow_methods=["GET", "POST", "DELETE"],
         allow_headers=["*"],
     )
     app.add_middleware(errors.BodySizeLimit)
     errors.install(app)
-    for module in (health, vessels, simulations, linearizations, dynamics):
+    for module in (health, vessels, simulations, linearizations, dynamics, sensitivity):
         app.include_router(module.router, prefix=API_PREFIX)
+    # per app, so that nothing is shared between two apps (tests) and jobs die with their app
+    app.state.sensitivity_jobs = jobs.JobRegistry()
+    app.state.sensitivity_settings = sensitivity_settings or jobs.SensitivitySettings.from_env()
     return app
 
 

@@ -8,6 +8,7 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.routing import Match, Route
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 MAX_BODY_BYTES = 2 * 1024 * 1024
@@ -33,6 +34,16 @@ def _loc(loc: tuple[Any, ...]) -> str:
     return ".".join(out) or "body"
 
 
+def _allowed_methods(request: Request) -> str:
+    """Every method of every route matching the path. Starlette's own 405 names only the first route's
+    (GET /sensitivity/{id} hides DELETE /sensitivity/{id})."""
+    methods: set[str] = set()
+    for route in request.app.router.routes:
+        if isinstance(route, Route) and route.methods and route.matches(request.scope)[0] != Match.NONE:
+            methods |= route.methods
+    return ", ".join(sorted(methods))
+
+
 def install(app: FastAPI) -> None:
     @app.exception_handler(ApiError)
     async def api_error(_: Request, exc: ApiError) -> JSONResponse:
@@ -53,7 +64,7 @@ def install(app: FastAPI) -> None:
         )
 
     @app.exception_handler(StarletteHTTPException)
-    async def http_error(_: Request, exc: StarletteHTTPException) -> JSONResponse:
+    async def http_error(request: Request, exc: StarletteHTTPException) -> JSONResponse:
         if exc.status_code == 400 and "parsing the body" in str(exc.detail):
             # FastAPI's 400 for a body it cannot decode (not UTF-8): the same 422 as any malformed JSON
             message = "the body is not valid JSON (UTF-8 text expected)"
@@ -65,10 +76,13 @@ def install(app: FastAPI) -> None:
                 },
             )
         # keep the exception's headers: a 405 must say which methods are allowed (RFC 9110)
+        headers = getattr(exc, "headers", None)
+        if exc.status_code == 405:
+            headers = {**(headers or {}), "Allow": _allowed_methods(request)}
         return JSONResponse(
             status_code=exc.status_code,
             content={"detail": str(exc.detail), "errors": []},
-            headers=getattr(exc, "headers", None),
+            headers=headers,
         )
 
     @app.exception_handler(Exception)

@@ -15,10 +15,10 @@ import pytest
 from pydantic import ValidationError
 from pydantic.fields import FieldInfo
 
-from shared_models import common, dynamics, linearization, simulation, vessels
+from shared_models import common, dynamics, linearization, sensitivity, simulation, vessels
 from shared_models.common import Schema
 
-MODULES: tuple[ModuleType, ...] = (common, vessels, simulation, dynamics, linearization)
+MODULES: tuple[ModuleType, ...] = (common, vessels, simulation, dynamics, linearization, sensitivity)
 
 # Unit suffix of a field name -> the unit it must carry. Longest suffix first, so "_deg_s" wins over "_s".
 UNIT_SUFFIXES: dict[str, str] = dict(
@@ -36,6 +36,7 @@ UNIT_SUFFIXES: dict[str, str] = dict(
             "_N": "N",
             "_Nm": "N m",
             "_1_s": "1/s",
+            "_percent": "%",
         }.items(),
         key=lambda item: -len(item[0]),
     )

@@ -1,0 +1,132 @@
+"""POST /sensitivity (a study, at once or as a job), GET/DELETE /sensitivity/{job_id}, and the options."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Depends, Path, Query, Request
+from fastapi.responses import JSONResponse
+
+from backend.api import convert, errors, jobs
+from shared_models import ErrorBody
+from shared_models.sensitivity import (
+    SensitivityJob,
+    SensitivityOptions,
+    SensitivityRequest,
+    SensitivityResponse,
+)
+
+router = APIRouter(prefix="/sensitivity", tags=["sensitivity"])
+
+EXAMPLE = {"vessel": "naval_vessel", "parameters": ["N_|u|r", "K_p"], "tests": ["step"]}
+CANCEL_WAIT_S = 10.0  # DELETE waits this long for a running job to stop (it stops within one chunk)
+
+
+def registry(request: Request) -> jobs.JobRegistry:
+    reg: jobs.JobRegistry = request.app.state.sensitivity_jobs
+    return reg
+
+
+def settings(request: Request) -> jobs.SensitivitySettings:
+    conf: jobs.SensitivitySettings = request.app.state.sensitivity_settings
+    return conf
+
+
+JobsDep = Annotated[jobs.JobRegistry, Depends(registry)]
+SettingsDep = Annotated[jobs.SensitivitySettings, Depends(settings)]
+JobId = Annotated[str, Path(description="Job id from the 202 answer of POST /sensitivity.")]
+
+
+def _job(reg: jobs.JobRegistry, job: jobs.Job | None, job_id: str, rows_from: int = 0) -> SensitivityJob:
+    if job is None:
+        raise errors.field_error(
+            404, "job_id", f"no sensitivity job {job_id!r} (unknown, or finished and expired)"
+        )
+    view = job.snapshot(rows_from)
+    return convert.sensitivity_job(view, reg.expires_in(view))
+
+
+@router.post(
+    "",
+    summary="Run a parameter-sensitivity study",
+    description=(
+        "Every parameter changed alone by every change, under every test (P&B section 8.2); J_roll and "
+        "J_steering of eqs. (57)-(58) per run and a summary ranked by influence in the layout of P&B "
+        "Tables 1-2. A study of at most `sync_max_runs` runs (2000 by default) and `sync_max_steps` RK4 "
+        "steps is answered at once (200); a larger one, or `mode: job`, returns 202 with a job to poll "
+        "(GET /sensitivity/{job_id}) and cancel (DELETE). At most 20 000 runs and 30 000 000 steps per study "
+        "(GET /sensitivity/options/{vessel} lists the limits)."
+    ),
+    response_model=SensitivityResponse,
+    responses={
+        202: {
+            "model": SensitivityJob,
+            "description": "Accepted as a job; `Location` is its URL.",
+            "headers": {"Location": {"description": "URL of the job", "schema": {"type": "string"}}},
+        },
+        404: {"model": ErrorBody},
+        413: {"model": ErrorBody},
+        422: {"model": ErrorBody},
+        429: {"model": ErrorBody, "description": "Too many jobs queued or running."},
+    },
+    openapi_extra={"requestBody": {"content": {"application/json": {"example": EXAMPLE}}}},
+)
+def create_sensitivity(
+    body: SensitivityRequest, request: Request, reg: JobsDep, conf: SettingsDep
+) -> SensitivityResponse | JSONResponse:
+    study = convert.sensitivity_study(body)
+    large = study.n_runs > conf.sync_max_runs or study.n_steps > conf.sync_max_steps
+    if body.mode == "auto" and not large:
+        return convert.run_sensitivity(study, body.rank_by)
+    try:
+        job = reg.submit(study, body.rank_by)
+    except jobs.JobsFullError as err:
+        raise errors.field_error(429, "mode", f"{err}; retry later or cancel a job") from None
+    view = _job(reg, job, job.id)
+    return JSONResponse(
+        status_code=202,
+        content=view.model_dump(mode="json"),
+        headers={"Location": f"{request.url.path.rstrip('/')}/{job.id}"},
+    )
+
+
+@router.get(
+    "/options/{vessel_id}",
+    summary="What a sensitivity study of this vessel may contain",
+    responses={404: {"model": ErrorBody}},
+)
+def get_sensitivity_options(
+    vessel_id: Annotated[str, Path(description="Vessel id, see GET /api/v1/vessels.")],
+    reg: JobsDep,
+    conf: SettingsDep,
+) -> SensitivityOptions:
+    return convert.sensitivity_options(vessel_id, conf, reg.max_pending)
+
+
+@router.get(
+    "/{job_id}",
+    summary="A sensitivity job: status, progress, rows so far",
+    description="The rows from `rows_from` on (poll with rows_from = the previous rows_total to receive only "
+    "new rows); the summary ranks the parameters whose runs are complete.",
+    responses={404: {"model": ErrorBody}, 422: {"model": ErrorBody}},
+)
+def get_sensitivity_job(
+    job_id: JobId,
+    reg: JobsDep,
+    rows_from: Annotated[int, Query(ge=0, le=10_000_000, description="Index of the first row returned.")] = 0,
+) -> SensitivityJob:
+    return _job(reg, reg.get(job_id), job_id, rows_from)
+
+
+@router.delete(
+    "/{job_id}",
+    summary="Cancel a sensitivity job",
+    description="Stops a queued or running job (within one chunk of runs; the rows computed so far are "
+    "kept) and returns it; a finished job is returned unchanged. It stays readable until it expires.",
+    responses={404: {"model": ErrorBody}},
+)
+def cancel_sensitivity_job(job_id: JobId, reg: JobsDep) -> SensitivityJob:
+    job = reg.cancel(job_id)
+    if job is not None:
+        job.finished.wait(CANCEL_WAIT_S)
+    return _job(reg, job, job_id)
