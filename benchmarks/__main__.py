@@ -1,7 +1,9 @@
 """``python -m benchmarks``: compute time of the physics core on this machine.
 
 For each ship: the first run after start-up (which pays numba's compilation), the median of the 150 s
-P&B test-1 run at 0.1 s samples, and a batch of 256 parameter variants (total and per run).
+P&B test-1 run at 0.1 s samples, and a batch of 256 parameter variants (total and per run); then the
+default sensitivity study of each ship (P&B section 8.2: every default coefficient x -50/-10/+10/+50 % x
+the step and chirp tests of 150 s, nominal runs included), median of ``--study-repeat`` runs.
 """
 
 from __future__ import annotations
@@ -26,10 +28,29 @@ def _median_ms(fn, repeat: int) -> float:  # type: ignore[no-untyped-def]
     return 1e3 * statistics.median(times)
 
 
+def _cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "cpu"
+
+
+def _load() -> str:
+    try:
+        return " ".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        return "n/a"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeat", type=int, default=50)
     parser.add_argument("--batch-repeat", type=int, default=7)
+    parser.add_argument("--study-repeat", type=int, default=7)
     parser.add_argument("--json", help="also write the results to this file")
     args = parser.parse_args()
 
@@ -45,7 +66,8 @@ def main() -> None:
     warm_s = simulate.warm_up()
 
     results: dict[str, object] = {
-        "machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.processor() or 'cpu'}",
+        "machine": f"{platform.machine()}, {os.cpu_count()} cores, {_cpu_model()}",
+        "load_average_at_start": _load(),
         "python": platform.python_version(),
         "import_s": round(import_s, 3),
         "first_run_after_start_s": round(first_run_s, 3),
@@ -78,6 +100,17 @@ def main() -> None:
             "batch256_total_ms": round(batch, 1),
             "batch256_per_run_ms": round(batch / 256, 3),
         }
+        from backend.ships import sensitivity
+
+        study = sensitivity.plan(vessel)
+        study_ms = _median_ms(lambda s=study: sensitivity.run_study(s), args.study_repeat)
+        results["ships"][vessel_id].update(  # type: ignore[index]
+            {
+                "sensitivity_default_study_runs": study.n_runs,
+                "sensitivity_default_study_median_ms": round(study_ms, 1),
+                "sensitivity_default_study_per_run_ms": round(study_ms / study.n_runs, 3),
+            }
+        )
     print(json.dumps(results, indent=2))
     if args.json:
         with open(args.json, "w") as fh:
