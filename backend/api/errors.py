@@ -8,7 +8,6 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
-from starlette.routing import Match, Route
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 MAX_BODY_BYTES = 2 * 1024 * 1024
@@ -34,14 +33,22 @@ def _loc(loc: tuple[Any, ...]) -> str:
     return ".".join(out) or "body"
 
 
-def _allowed_methods(request: Request) -> str:
-    """Every method of every route matching the path. Starlette's own 405 names only the first route's
-    (GET /sensitivity/{id} hides DELETE /sensitivity/{id})."""
+_HTTP_METHODS = {"get", "put", "post", "delete", "options", "head", "patch", "trace"}
+
+
+def _allowed_methods(request: Request) -> str | None:
+    """Every documented method of every path template matching the request's path (None: no match).
+    Starlette's own 405 names only the first route's (GET /sensitivity/{id} hid DELETE /sensitivity/{id})."""
+    parts = request.url.path.rstrip("/").split("/")
     methods: set[str] = set()
-    for route in request.app.router.routes:
-        if isinstance(route, Route) and route.methods and route.matches(request.scope)[0] != Match.NONE:
-            methods |= route.methods
-    return ", ".join(sorted(methods))
+    for template, operations in request.app.openapi().get("paths", {}).items():
+        pattern = template.rstrip("/").split("/")
+        if len(pattern) == len(parts) and all(
+            t == p or (t.startswith("{") and t.endswith("}") and p != "")
+            for t, p in zip(pattern, parts, strict=True)
+        ):
+            methods |= {m.upper() for m in operations if m in _HTTP_METHODS}
+    return ", ".join(sorted(methods)) if methods else None
 
 
 def install(app: FastAPI) -> None:
@@ -77,8 +84,9 @@ def install(app: FastAPI) -> None:
             )
         # keep the exception's headers: a 405 must say which methods are allowed (RFC 9110)
         headers = getattr(exc, "headers", None)
-        if exc.status_code == 405:
-            headers = {**(headers or {}), "Allow": _allowed_methods(request)}
+        allow = _allowed_methods(request) if exc.status_code == 405 else None
+        if allow is not None:
+            headers = {**(headers or {}), "Allow": allow}
         return JSONResponse(
             status_code=exc.status_code,
             content={"detail": str(exc.detail), "errors": []},

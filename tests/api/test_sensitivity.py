@@ -229,3 +229,9 @@ def test_create_sensitivity_non_finite_change_is_422(client: httpx.Client) -> No
     raw = '{"vessel": "naval_vessel", "changes_percent": [10, NaN]}'
     resp = client.post("/sensitivity", content=raw, headers={"content-type": "application/json"})
     check_error(resp, 422, "changes_percent.1", "finite")
+
+
+def test_wrong_method_on_a_job_lists_get_and_delete(client: httpx.Client) -> None:
+    resp = client.put("/sensitivity/abc")
+    assert resp.status_code == 405 and resp.headers["allow"] == "DELETE, GET"
+    assert client.put("/sensitivity").headers["allow"] == "POST"
