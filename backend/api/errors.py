@@ -33,6 +33,24 @@ def _loc(loc: tuple[Any, ...]) -> str:
     return ".".join(out) or "body"
 
 
+_HTTP_METHODS = {"get", "put", "post", "delete", "options", "head", "patch", "trace"}
+
+
+def _allowed_methods(request: Request) -> str | None:
+    """Every documented method of every path template matching the request's path (None: no match).
+    Starlette's own 405 names only the first route's (GET /sensitivity/{id} hid DELETE /sensitivity/{id})."""
+    parts = request.url.path.rstrip("/").split("/")
+    methods: set[str] = set()
+    for template, operations in request.app.openapi().get("paths", {}).items():
+        pattern = template.rstrip("/").split("/")
+        if len(pattern) == len(parts) and all(
+            t == p or (t.startswith("{") and t.endswith("}") and p != "")
+            for t, p in zip(pattern, parts, strict=True)
+        ):
+            methods |= {m.upper() for m in operations if m in _HTTP_METHODS}
+    return ", ".join(sorted(methods)) if methods else None
+
+
 def install(app: FastAPI) -> None:
     @app.exception_handler(ApiError)
     async def api_error(_: Request, exc: ApiError) -> JSONResponse:
@@ -53,7 +71,7 @@ def install(app: FastAPI) -> None:
         )
 
     @app.exception_handler(StarletteHTTPException)
-    async def http_error(_: Request, exc: StarletteHTTPException) -> JSONResponse:
+    async def http_error(request: Request, exc: StarletteHTTPException) -> JSONResponse:
         if exc.status_code == 400 and "parsing the body" in str(exc.detail):
             # FastAPI's 400 for a body it cannot decode (not UTF-8): the same 422 as any malformed JSON
             message = "the body is not valid JSON (UTF-8 text expected)"
@@ -65,10 +83,14 @@ def install(app: FastAPI) -> None:
                 },
             )
         # keep the exception's headers: a 405 must say which methods are allowed (RFC 9110)
+        headers = getattr(exc, "headers", None)
+        allow = _allowed_methods(request) if exc.status_code == 405 else None
+        if allow is not None:
+            headers = {**(headers or {}), "Allow": allow}
         return JSONResponse(
             status_code=exc.status_code,
             content={"detail": str(exc.detail), "errors": []},
-            headers=getattr(exc, "headers", None),
+            headers=headers,
         )
 
     @app.exception_handler(Exception)
