@@ -15,10 +15,18 @@ import pytest
 from pydantic import ValidationError
 from pydantic.fields import FieldInfo
 
-from shared_models import common, dynamics, linearization, sensitivity, simulation, vessels
+from shared_models import common, dynamics, linearization, manoeuvres, sensitivity, simulation, vessels
 from shared_models.common import Schema
 
-MODULES: tuple[ModuleType, ...] = (common, vessels, simulation, dynamics, linearization, sensitivity)
+MODULES: tuple[ModuleType, ...] = (
+    common,
+    vessels,
+    simulation,
+    dynamics,
+    linearization,
+    sensitivity,
+    manoeuvres,
+)
 
 # Unit suffix of a field name -> the unit it must carry. Longest suffix first, so "_deg_s" wins over "_s".
 UNIT_SUFFIXES: dict[str, str] = dict(
