@@ -1,8 +1,10 @@
-"""POST /linearizations: the linear sway-roll-yaw model about straight running and its analysis.
+"""POST /linearizations: the linear lateral (sway-roll-yaw) model about straight running and its analysis.
 
 Matrices, poles and zeros are SI with radians (control convention), as ``units`` says; complex numbers
-are ``[re, im]`` pairs. A quantity undefined for the given parameters (a singular steady state, complex
-sway-yaw poles for Nomoto, GM <= 0 for T0) is null.
+are ``[re, im]`` pairs. The states are the vessel's own (``states``): [v, p, r, phi, psi] for a 4-DOF ship,
+[v, r, psi] for a 3-DOF one, [r, psi] or [r, q, psi] for a Nomoto model. A quantity undefined for the given
+parameters (a singular steady state, complex sway-yaw poles for Nomoto, GM <= 0 for T0), or one the model
+has no state for (roll of a 3-DOF ship, sway of a Nomoto model), is null: absent, never zero-filled.
 """
 
 from __future__ import annotations
@@ -35,7 +37,10 @@ class LinearizationRequest(Schema):
         default_factory=dict, description="Multipliers by parameter name, applied after `parameters`."
     )
     method: Literal["numeric", "analytic"] = Field(
-        "numeric", description="numeric: Jacobian of the full nonlinear model; analytic: P&B eqs. (50)-(56)."
+        "numeric",
+        description="numeric: Jacobian of the full nonlinear model; analytic: the source's own linear model "
+        "(P&B eqs. (50)-(56); Son & Nomoto's published matrices; Mariner's linear coefficients; Table 7.1's "
+        "Nomoto transfer functions).",
     )
     n_frequencies: int = Field(200, ge=10, le=2000, description="Points of the Bode data, 1e-3 to 10 rad/s.")
 
@@ -70,22 +75,39 @@ class TransferFunctionOut(Schema):
     non_minimum_phase: bool = Field(description="A zero in the right half-plane.")
 
 
+_NO_ROLL = " Null: the model has no roll degree of freedom (3-DOF ship, Nomoto model)."
+_NO_SWAY = " Null: the model has no sway degree of freedom (Nomoto model)."
+
+
 class TransferFunctions(Schema):
-    roll: TransferFunctionOut = Field(description="phi / delta (rad/rad).")
+    roll: TransferFunctionOut | None = Field(None, description="phi / delta (rad/rad)." + _NO_ROLL)
     yaw_rate: TransferFunctionOut = Field(description="r / delta ((rad/s)/rad).")
     heading: TransferFunctionOut = Field(description="psi / delta = (r / delta) / s (rad/rad).")
-    sway: TransferFunctionOut = Field(description="v / delta ((m/s)/rad).")
+    sway: TransferFunctionOut | None = Field(None, description="v / delta ((m/s)/rad)." + _NO_SWAY)
 
 
 class NomotoOut(Schema):
+    order: Literal[1, 2] = Field(
+        2,
+        description="2: r/delta = K (1 + T3 s) / ((1 + T1 s)(1 + T2 s)) (Fossen 7.46); 1: r/delta = "
+        "K / (1 + T s) (7.49), a model with a one-state yaw subsystem (first-order Nomoto model).",
+    )
     K_1_s: float = Field(description="Gain of r/delta (1/s).", json_schema_extra=unit("1/s"))
     T1_s: float = Field(
-        description="Larger pole time constant of r/delta = K (1 + T3 s) / ((1 + T1 s)(1 + T2 s)) "
-        "(Fossen 7.46), from the sway-yaw [v, r] subsystem.",
+        description="Larger pole time constant (by value) of r/delta = K (1 + T3 s) / ((1 + T1 s)(1 + T2 s)) "
+        "(Fossen 7.46), from the sway-yaw [v, r] subsystem (a Nomoto model: its own [r, q]); order 1: T.",
         json_schema_extra=unit("s"),
     )
-    T2_s: float = Field(description="Smaller pole time constant of (7.46).", json_schema_extra=unit("s"))
-    T3_s: float = Field(description="Zero time constant of (7.46).", json_schema_extra=unit("s"))
+    T2_s: float | None = Field(
+        None,
+        description="Smaller pole time constant of (7.46). Null for a first-order model, which has none.",
+        json_schema_extra=unit("s"),
+    )
+    T3_s: float | None = Field(
+        None,
+        description="Zero time constant of (7.46). Null for a first-order model, which has none.",
+        json_schema_extra=unit("s"),
+    )
     T_s: float = Field(description="T = T1 + T2 - T3 (Fossen 7.48).", json_schema_extra=unit("s"))
 
 
@@ -99,8 +121,10 @@ class Subsystem(Schema):
 
 
 class Decoupled(Schema):
-    roll: Subsystem = Field(description="Fossen (7.145): [p, phi].")
-    sway_yaw: Subsystem = Field(description="Fossen (7.146): [v, r, psi].")
+    roll: Subsystem | None = Field(None, description="Fossen (7.145): [p, phi]." + _NO_ROLL)
+    sway_yaw: Subsystem = Field(
+        description="Fossen (7.146): [v, r, psi] (a Nomoto model: its yaw states, [r, psi] or [r, q, psi])."
+    )
 
 
 class Bode(Schema):
@@ -117,18 +141,18 @@ class FrequencyResponse(Schema):
         description="Frequencies, log-spaced from 1e-3 to 10 rad/s (n_frequencies points).",
         json_schema_extra=unit("rad/s"),
     )
-    roll: Bode = Field(description="phi / delta.")
+    roll: Bode | None = Field(None, description="phi / delta." + _NO_ROLL)
     yaw_rate: Bode = Field(description="r / delta.")
     heading: Bode = Field(description="psi / delta (with the integrator).")
-    sway: Bode = Field(description="v / delta.")
+    sway: Bode | None = Field(None, description="v / delta." + _NO_SWAY)
 
 
 class Comparison(Schema):
     """The other method's matrices and the difference (this minus other)."""
 
     other_method: Literal["numeric", "analytic"] = Field(description="The method compared with.")
-    A: list[list[float]] = Field(description="The other method's A (5 x 5, SI, rad).")
-    B: list[list[float]] = Field(description="The other method's B (5 x 1, SI, rad).")
+    A: list[list[float]] = Field(description="The other method's A (n x n, SI, rad).")
+    B: list[list[float]] = Field(description="The other method's B (n x 1, SI, rad).")
     A_difference: list[list[float]] = Field(description="This method's A minus the other's.")
     B_difference: list[list[float]] = Field(description="This method's B minus the other's.")
     max_relative_difference: float = Field(description="max |this - other| / max |other| over A and B.")
@@ -140,25 +164,33 @@ class LinearizationResponse(Schema):
         description="Speed of the straight running linearised about.", json_schema_extra=unit("m/s")
     )
     method: Literal["numeric", "analytic"] = Field(description="Method of A and B (as requested).")
-    states: list[str] = Field(description="State names z = [v, p, r, phi, psi], the row order of A and B.")
+    states: list[str] = Field(
+        description="State names, the row order of A and B: z = [v, p, r, phi, psi] for a 4-DOF ship, "
+        "[v, r, psi] for a 3-DOF one, [r, psi] (first order) or [r, q, psi] (second order; q = r_dot - "
+        "K T3 delta / (T1 T2)) for a Nomoto model."
+    )
     inputs: list[str] = Field(
         description="Input names (['delta'], the actual rudder angle), the columns of B."
     )
     units: str = Field(description="Unit system of the matrices, poles and zeros ('SI, rad').")
-    A: list[list[float]] = Field(description="State matrix (5 x 5) of z_dot = A z + B delta.")
-    B: list[list[float]] = Field(description="Input matrix (5 x 1); delta > 0 turns to port.")
+    A: list[list[float]] = Field(description="State matrix (n x n) of z_dot = A z + B delta.")
+    B: list[list[float]] = Field(description="Input matrix (n x 1); delta > 0 turns to port.")
     eigenvalues: list[Complex] = Field(
-        description="Eigenvalues of the [v, p, r, phi] block of A as [re, im] pairs (psi's integrator at 0 "
-        "left out).",
+        description="Eigenvalues of A without the psi row and column (e.g. the [v, p, r, phi] block) as "
+        "[re, im] pairs (psi's integrator at 0 left out); a positive real part is a course-unstable mode.",
         json_schema_extra=unit("1/s"),
     )
-    roll_mode: RollMode | None = Field(description="The roll mode (null: no oscillatory mode).")
+    roll_mode: RollMode | None = Field(
+        description="The roll mode (null: no oscillatory mode, or no roll degree of freedom)."
+    )
     transfer_functions: TransferFunctions = Field(description="Transfer functions from delta to each output.")
     nomoto: NomotoOut | None = Field(
-        description="Second-order Nomoto constants (null: complex sway-yaw poles or a singular model)."
+        description="Nomoto constants (null: complex sway-yaw poles or a singular model)."
     )
     pivot_point_m: float | None = Field(
-        description="Fossen (7.65), > 0 forward of the body origin.", json_schema_extra=unit("m")
+        description="Fossen (7.65), > 0 forward of the body origin (null: no sway state, as in a Nomoto "
+        "model).",
+        json_schema_extra=unit("m"),
     )
     pivot_point_decoupled_m: float | None = Field(
         description="-K_v/K of the decoupled (7.146) subsystem.", json_schema_extra=unit("m")

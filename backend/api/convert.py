@@ -276,10 +276,11 @@ def run_linearization(req: LinearizationRequest) -> LinearizationResponse:
         raise parameter_error(err) from None
     except (ValueError, np.linalg.LinAlgError, FloatingPointError) as err:
         raise errors.field_error(422, "parameters", f"no linear model for these parameters: {err}") from None
-    A, B = an.model.A, an.model.B.reshape(5, 1)
+    n = len(an.states)
+    A, B = an.model.A, an.model.B.reshape(n, 1)
     comparison = None
     if other is not None:
-        oA, oB = other.A, other.B.reshape(5, 1)
+        oA, oB = other.A, other.B.reshape(n, 1)
         scale = max(float(np.max(np.abs(oA))), float(np.max(np.abs(oB))), 1e-300)
         comparison = Comparison(
             other_method=other_method,
@@ -298,7 +299,7 @@ def run_linearization(req: LinearizationRequest) -> LinearizationResponse:
         vessel=vessel.id,
         speed_m_s=speed,
         method=req.method,
-        states=list(linearize.LATERAL),
+        states=list(an.states),
         inputs=["delta"],
         units="SI, rad",
         A=A.tolist(),
@@ -314,13 +315,22 @@ def run_linearization(req: LinearizationRequest) -> LinearizationResponse:
             period_formula_s=an.roll_period_formula,
         ),
         transfer_functions=TransferFunctions(**{k: _tf(tf) for k, tf in an.transfer_functions.items()}),
-        nomoto=None if nm is None else NomotoOut(K_1_s=nm.K, T1_s=nm.T1, T2_s=nm.T2, T3_s=nm.T3, T_s=nm.T),
+        nomoto=None
+        if nm is None
+        else NomotoOut(
+            order=nm.order,
+            K_1_s=nm.K,
+            T1_s=nm.T1,
+            T2_s=nm.T2 if nm.order == 2 else None,
+            T3_s=nm.T3 if nm.order == 2 else None,
+            T_s=nm.T,
+        ),
         pivot_point_m=an.pivot_point,
         pivot_point_decoupled_m=an.pivot_point_decoupled,
         pivot_point_coupled_m=an.pivot_point_coupled,
         decoupled=Decoupled(
-            roll=_subsystem(["p", "phi"], an.roll_subsystem),
-            sway_yaw=_subsystem(["v", "r", "psi"], an.sway_yaw_subsystem),
+            roll=None if an.roll_subsystem is None else _subsystem(["p", "phi"], an.roll_subsystem),
+            sway_yaw=_subsystem(list(an.sway_yaw_states), an.sway_yaw_subsystem),
         ),
         comparison=comparison,
         frequency_response=FrequencyResponse(omega_rad_s=an.omega.tolist(), **bode),

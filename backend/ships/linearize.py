@@ -1,17 +1,21 @@
-"""Linearised sway-roll-yaw models about straight running (P&B section 7.2, Fossen 7.4).
+"""Linearised lateral (sway-roll-yaw) models about straight running (P&B section 7.2, Fossen 7.2, 7.4).
 
-State ``z = [v, p, r, phi, psi]`` (SI, rad), input the actual rudder angle delta (rad):
-``z_dot = A z + B delta``. Two independent computations:
+State ``z``: the vessel's lateral states (``Vessel.lateral``): [v, p, r, phi, psi] for a 4-DOF ship,
+[v, r, psi] for a 3-DOF one, [r, psi] or [r, q, psi] for a Nomoto model (SI, rad); input the actual
+rudder angle delta (rad): ``z_dot = A z + B delta``. Surge (and a shaft speed) are held at straight
+running; at a symmetric straight-running state they do not enter the lateral equations to first order.
+Two independent computations:
 
-- :func:`numeric`: a central-difference Jacobian of the full nonlinear right-hand side (rudder tilt, stall
-  and every Table 6/8 term included) at straight running with the thrust that holds the approach speed;
-- :func:`analytic`: the report's matrices, H^-1 times the force Jacobian of eqs. (50)-(56) with the
-  misprints of docs/model.md corrected (container: eq. (51) with the RPMM rudder (41); naval vessel:
-  eqs. (54)-(56), untilted rudders and small angles as the report assumes).
+- :func:`numeric`: a central-difference Jacobian of the full nonlinear right-hand side (every term of the
+  vessel's tables included) at straight running with the propulsion that holds the approach speed;
+- :func:`analytic`: the source's own linear model, where the vessel has one (``Vessel.analytic``): P&B's
+  matrices of eqs. (50)-(56) with the misprints of docs/model.md corrected, the published linear matrices
+  of Son & Nomoto's container ship, Table 7.1's transfer functions for the Nomoto models.
 
 :func:`analyse` adds eigenvalues, the roll mode, transfer functions (scipy.signal), Bode data, Fossen's
-decoupled roll (7.145) and sway-yaw (7.146) subsystems, the second-order Nomoto constants (7.46)-(7.48) and
-the steady pivot point (7.64)-(7.65).
+decoupled roll (7.145) and sway-yaw (7.146) subsystems, the Nomoto constants (7.46)-(7.49) and the steady
+pivot point (7.64)-(7.65). A quantity the model has no state for (roll of a 3-DOF ship, sway of a Nomoto
+model) is None, never zero.
 """
 
 from __future__ import annotations
@@ -19,52 +23,50 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TypeVar
+from typing import Literal, TypeVar
 
 import numpy as np
 import scipy.linalg
 from numba import njit
 from scipy import signal
 
-from backend.ships import dynamics, integrate
+from backend.ships import integrate
 from backend.ships.params import Values
-from backend.ships.vessels.base import Vessel
+from backend.ships.vessels.base import LATERAL, Vessel
 
 T = TypeVar("T")
-LATERAL = ("v", "p", "r", "phi", "psi")
 OUTPUTS = {"roll": "phi", "yaw_rate": "r", "heading": "psi", "sway": "v"}
 METHODS = ("numeric", "analytic")
+FORCE_STATES = ("v", "p", "r")  # the lateral states with a force equation (rows Y, K, N)
 
 
 @dataclass(frozen=True)
 class LinearModel:
-    """``A`` (5, 5) and ``B`` (5,) in z = [v, p, r, phi, psi], SI and rad, about straight running at
+    """``A`` (n, n) and ``B`` (n,) in the states ``states`` (SI and rad), about straight running at
     ``speed`` (m/s)."""
 
     A: np.ndarray
     B: np.ndarray
     speed: float
     method: str
-
-
-def _rhs_at(vessel: Vessel, values: Values, speed: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    built = vessel.build(values, speed)
-    return built.P, built.S, built.x0
+    states: tuple[str, ...] = LATERAL
 
 
 def numeric(vessel: Vessel, values: Values, speed: float) -> LinearModel:
-    """Jacobian of the nonlinear model with respect to (v, p, r, phi, psi, delta) by central differences
-    with one Richardson step, D = 2 D(h/2) - D(h).
+    """Jacobian of the nonlinear model with respect to the lateral states and delta by central
+    differences with one Richardson step, D = 2 D(h/2) - D(h).
 
     The modulus terms (Y_v|v| v|v|, K_p|p| p|p|, ...) have zero slope at zero, but a plain central
     difference gives them a slope of coefficient x h; the Richardson step removes that O(h) error exactly
     and leaves O(h^2). h is 1e-5 of each variable's natural scale (speed for v, speed / L for the rates,
-    1 rad for the angles and the rudder).
+    1 for the angles, the rudder and a model's own states).
     """
-    P, S, x0 = _rhs_at(vessel, values, speed)
-    idx = [vessel.channels[n] for n in LATERAL]
+    built = vessel.build(values, speed)
+    P, S, x0 = built.P, built.S, built.x0
+    states = vessel.lateral(values)
+    idx = [vessel.state_names.index(n) for n in states]
     length = values["L_pp"]
-    scales = {"v": speed, "p": speed / length, "r": speed / length, "phi": 1.0, "psi": 1.0}
+    natural = {"v": speed, "p": speed / length, "r": speed / length}
     work = np.zeros(integrate.WORK_SIZE)
 
     def f(x: np.ndarray, delta: float) -> np.ndarray:
@@ -83,108 +85,24 @@ def numeric(vessel: Vessel, values: Values, speed: float) -> LinearModel:
         h = 1e-5 * scale
         return np.asarray(2 * central(j, h / 2) - central(j, h))
 
-    A = np.column_stack([derivative(j, scales[name]) for j, name in enumerate(LATERAL)])
+    A = np.column_stack([derivative(j, natural.get(name, 1.0)) for j, name in enumerate(states)])
     B = derivative(None, 1.0)
-    return LinearModel(A=A, B=B, speed=speed, method="numeric")
+    return LinearModel(A=A, B=B, speed=speed, method="numeric", states=states)
 
 
 def _mass_matrix_vpr(vessel: Vessel, values: Values) -> np.ndarray:
-    """The (v, p, r) block of H (eq. (45)), dimensional."""
-    P, _, _ = _rhs_at(vessel, values, values["U_nom"])
-    hinv = P[dynamics.HINV : dynamics.HINV + 16].reshape(4, 4)
-    return np.linalg.inv(hinv)[1:, 1:]
-
-
-def _assemble(H: np.ndarray, F: np.ndarray, G: np.ndarray, speed: float, method: str) -> LinearModel:
-    """A, B from the force Jacobians F (3 x 5: Y, K, N rows) and G (3,), eq. (50): H^-1 [F; G]."""
-    A = np.zeros((5, 5))
-    B = np.zeros(5)
-    Hinv = np.linalg.inv(H)
-    A[:3, :] = Hinv @ F
-    B[:3] = Hinv @ G
-    A[3, 1] = 1.0  # phi_dot = p
-    A[4, 2] = 1.0  # psi_dot = r cos(phi) ~ r
-    return LinearModel(A=A, B=B, speed=speed, method=method)
-
-
-def _analytic_container(vessel: Vessel, v: Values, speed: float) -> LinearModel:
-    """Eq. (51) in SI. Rows Y, K, N; columns v, p, r, phi, psi. N row, r column: N'_r - m' x'_G u'
-    (the printed z'_G is a misprint, model-notes.md). At a speed other than U_nom the u'_a terms of
-    Table 6 that are linear in a state enter too (Y_pu u'_a, Y_du u'_a, ...), as eq. (51) shows for p."""
-    L, rho, U = v["L_pp"], v["rho"], speed
-    ua = (U - v["U_nom"]) / U  # u'_a at straight running
-    qF = 0.5 * rho * U * U * L * L  # force per unit prime force
-    qM = qF * L
-    m, xg, zg = v["m"], v["x_G"], v["z_G"]
-    F = np.zeros((3, 5))
-    G = np.zeros(3)
-    for row, (force, q) in enumerate((("Y", qF), ("K", qM), ("N", qM))):
-
-        def c(name: str, force: str = force) -> float:
-            return float(v.get(f"{force}_{name}", 0.0))  # an absent coefficient (K_phi) is 0
-
-        # d(prime var)/d(state): v' = v / U, p' = p L / U, r' = r L / U, phi
-        F[row, 0] = c("v") * q / U
-        F[row, 1] = (c("p") + c("pu") * ua) * q * L / U
-        F[row, 2] = c("r") * q * L / U
-        F[row, 3] = c("phi") * q
-        G[row] = (c("d") + c("du") * ua) * q
-    F[1, 3] -= rho * v["g"] * v["displacement"] * v["GM"]  # -(rho g nabla GM), dGz/dphi = GM at 0
-    # rigid-body terms of eq. (44): -m u r (Y), + m z_G u r (K), - m x_G u r (N), u = U
-    F[0, 2] -= m * U
-    F[1, 2] += m * zg * U
-    F[2, 2] -= m * xg * U
-    return _assemble(_mass_matrix_vpr(vessel, v), F, G, speed, "analytic")
-
-
-def _analytic_naval(vessel: Vessel, v: Values, speed: float) -> LinearModel:
-    """Eqs. (54)-(56) in SI, with (55)'s Y row, r column as -(x_cp - x_G) (the printed sign is wrong)
-    and every Table 8 term linear in a state (the table's zero ones included, so overrides act)."""
-    u = speed
-    m, xg, zg = v["m"], v["x_G"], v["z_G"]
-    F = np.array(
-        [
-            [
-                v["Y_|u|v"] * abs(u),
-                v["Y_p"] + v["Y_|u|p"] * abs(u),
-                (v["Y_ur"] - m) * u,
-                v["Y_phiuu"] * u * u + v["Y_phi"],
-                0.0,
-            ],
-            [
-                v["K_|u|v"] * abs(u),
-                v["K_p"] + v["K_|u|p"] * abs(u),
-                (v["K_ur"] + m * zg) * u,
-                v["K_phiuu"] * u * u - v["rho"] * v["g"] * v["displacement"] * v["GM"],
-                0.0,
-            ],
-            [
-                v["N_|u|v"] * abs(u),
-                v["N_p"] + v["N_|u|p"] * abs(u),
-                v["N_|u|r"] * abs(u) - m * xg * u,
-                v["N_phiu|u|"] * u * abs(u) + v["N_phi"],
-                0.0,
-            ],
-        ]
-    )
-    # eq. (55)-(56): Y_duu V_av^2 with Y_duu of Table 8 (which includes (V_av/U)^2, see the vessel module)
-    dx = v["l_x"] - xg  # x_cp - x_G
-    dz = v["l_z"] - zg  # z_cp - z_G
-    c = v["Y_duu"] * u * u / u
-    F[:, 0] += c * np.array([-1.0, dz, -dx])
-    F[:, 2] += c * np.array([-dx, dz * dx, -dx * dx])
-    G = v["Y_duu"] * u * u * np.array([1.0, -dz, dx])
-    return _assemble(_mass_matrix_vpr(vessel, v), F, G, speed, "analytic")
-
-
-_ANALYTIC = {"container_rpmm": _analytic_container, "naval_vessel": _analytic_naval}
+    """The dimensional mass matrix over the vessel's force states (v, p, r for a 4-DOF ship)."""
+    if vessel.lateral_mass is None:
+        raise ValueError(f"{vessel.id} publishes no mass matrix")
+    return vessel.lateral_mass(values)
 
 
 def analytic(vessel: Vessel, values: Values, speed: float) -> LinearModel:
-    """The report's closed-form linear model; ``ValueError`` for a vessel without one."""
-    if vessel.id not in _ANALYTIC:
+    """The source's own linear model; ``ValueError`` for a vessel without one."""
+    if vessel.analytic is None:
         raise ValueError(f"no analytic linearisation for {vessel.id}; use method 'numeric'")
-    return _ANALYTIC[vessel.id](vessel, values, speed)
+    A, B = vessel.analytic(values, speed)
+    return LinearModel(A=A, B=B, speed=speed, method="analytic", states=vessel.lateral(values))
 
 
 def linearize(vessel: Vessel, values: Values, speed: float, method: str = "numeric") -> LinearModel:
@@ -226,12 +144,14 @@ class Mode:
 
 @dataclass(frozen=True)
 class Nomoto:
-    """r/delta = K (1 + T3 s) / ((1 + T1 s)(1 + T2 s)) (7.46), T = T1 + T2 - T3 (7.48). K in 1/s."""
+    """r/delta = K (1 + T3 s) / ((1 + T1 s)(1 + T2 s)) (7.46), T = T1 + T2 - T3 (7.48). K in 1/s.
+    ``order`` 1: r/delta = K / (1 + T s) (7.49), with T1 = T and T2 = T3 = 0."""
 
     K: float
     T1: float
     T2: float
     T3: float
+    order: Literal[1, 2] = 2
 
     @property
     def T(self) -> float:
@@ -241,19 +161,24 @@ class Nomoto:
 @dataclass(frozen=True)
 class Analysis:
     model: LinearModel
-    eigenvalues: np.ndarray
+    eigenvalues: np.ndarray  # of the model without the heading integrator
     roll_mode: Mode | None
     roll_period_formula: float | None
-    transfer_functions: dict[str, TransferFunction]
-    roll_subsystem: tuple[np.ndarray, np.ndarray]  # (7.145): A (2x2) in [p, phi], B (2,)
-    sway_yaw_subsystem: tuple[np.ndarray, np.ndarray]  # (7.146): A (3x3) in [v, r, psi], B (3,)
+    transfer_functions: dict[str, TransferFunction]  # only the outputs the model has a state for
+    roll_subsystem: tuple[np.ndarray, np.ndarray] | None  # (7.145): A (2x2) in [p, phi], B (2,)
+    sway_yaw_subsystem: tuple[np.ndarray, np.ndarray]  # (7.146): A, B in ``sway_yaw_states``
     roll_subsystem_mode: Mode | None
     nomoto: Nomoto | None
     pivot_point: float | None  # m, > 0 forward of the origin: Fossen (7.65) with the force-level derivatives
     pivot_point_decoupled: float | None  # m, -K_v / K (7.64) of the decoupled sway-yaw subsystem (7.146)
-    pivot_point_coupled: float | None  # m, -v / r in the steady turn of the full sway-roll-yaw linear model
+    pivot_point_coupled: float | None  # m, -v / r in the steady turn of the full linear model
     omega: np.ndarray
     frequency_response: dict[str, tuple[np.ndarray, np.ndarray]]  # output -> (magnitude dB, phase deg)
+    sway_yaw_states: tuple[str, ...] = ("v", "r", "psi")
+
+    @property
+    def states(self) -> tuple[str, ...]:
+        return self.model.states
 
 
 def _mode(lam: complex) -> Mode:
@@ -261,9 +186,20 @@ def _mode(lam: complex) -> Mode:
     return Mode(eigenvalue=lam, natural_frequency=wn, damping_ratio=-lam.real / wn, period=2 * math.pi / wn)
 
 
-def roll_mode(A: np.ndarray) -> Mode | None:
-    """The oscillatory mode (Im > 0) with the largest roll-angle participation, or None if none."""
-    lat = A[:4, :4]
+def _dynamic(states: tuple[str, ...]) -> list[int]:
+    """Indices of the states other than the heading: psi neither feeds back nor is needed for r, v, phi,
+    so its integrator (a pole at 0) is left out of eigenvalues and transfer functions."""
+    return [i for i, n in enumerate(states) if n != "psi"]
+
+
+def roll_mode(A: np.ndarray, states: tuple[str, ...] = LATERAL) -> Mode | None:
+    """The oscillatory mode (Im > 0) with the largest roll-angle participation, or None if none (or no
+    roll state)."""
+    if "phi" not in states:
+        return None
+    dyn = _dynamic(states)
+    lat = A[np.ix_(dyn, dyn)]
+    i_phi = [states[i] for i in dyn].index("phi")
     eig, right = np.linalg.eig(lat)
     left = np.linalg.inv(right)
     best = None
@@ -271,7 +207,7 @@ def roll_mode(A: np.ndarray) -> Mode | None:
     for i, lam in enumerate(eig):
         if lam.imag <= 1e-9:
             continue
-        participation = abs(right[3, i] * left[i, 3])
+        participation = abs(right[i_phi, i] * left[i, i_phi])
         if participation > best_part:
             best, best_part = complex(lam), participation
     return None if best is None else _mode(best)
@@ -292,13 +228,23 @@ def _zpk(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, np.nd
     return zeros, poles, gain
 
 
-def transfer_function(A: np.ndarray, B: np.ndarray, output: str) -> TransferFunction:
-    """delta -> output. phi, r and v from the 4-state [v, p, r, phi] system (psi neither feeds back nor
-    is observed there, so its pole at 0 would only cancel); heading = (r/delta) / s."""
+def has_output(states: tuple[str, ...], output: str) -> bool:
+    """Whether the model has the state of ``output`` (heading also needs the yaw rate)."""
     name = OUTPUTS[output]
-    C = np.zeros(4)
-    C[LATERAL.index("r" if name == "psi" else name)] = 1.0
-    zeros, poles, gain = _zpk(A[:4, :4], B[:4], C)
+    return name in states and (name != "psi" or "r" in states)
+
+
+def transfer_function(
+    A: np.ndarray, B: np.ndarray, output: str, states: tuple[str, ...] = LATERAL
+) -> TransferFunction:
+    """delta -> output. phi, r and v from the system without psi (psi neither feeds back nor is observed
+    there, so its pole at 0 would only cancel); heading = (r/delta) / s."""
+    name = OUTPUTS[output]
+    dyn = _dynamic(states)
+    names = [states[i] for i in dyn]
+    C = np.zeros(len(dyn))
+    C[names.index("r" if name == "psi" else name)] = 1.0
+    zeros, poles, gain = _zpk(A[np.ix_(dyn, dyn)], B[dyn], C)
     if name == "psi":
         poles = np.sort_complex(np.append(poles, 0.0))
     num = gain * np.real_if_close(np.poly(zeros)) if zeros.size else np.array([gain])
@@ -308,21 +254,29 @@ def transfer_function(A: np.ndarray, B: np.ndarray, output: str) -> TransferFunc
     )
 
 
-def nomoto_constants(A_vr: np.ndarray, B_vr: np.ndarray) -> Nomoto:
-    """K, T1, T2, T3 of r/delta for the sway-yaw subsystem [v, r] (7.146)."""
-    num, den = signal.ss2tf(A_vr, B_vr.reshape(2, 1), np.array([[0.0, 1.0]]), np.zeros((1, 1)))
+def nomoto_constants(A_vr: np.ndarray, B_vr: np.ndarray, r_index: int = 1) -> Nomoto:
+    """K, T1, T2, T3 of r/delta for a two-state yaw subsystem (the sway-yaw [v, r] of (7.146), or a
+    second-order Nomoto model's own [r, q]); first-order constants for a one-state [r] subsystem."""
+    if A_vr.shape == (1, 1):
+        a, b = float(A_vr[0, 0]), float(B_vr[0])
+        return Nomoto(K=-b / a, T1=-1.0 / a, T2=0.0, T3=0.0, order=1)
+    C = np.zeros((1, 2))
+    C[0, r_index] = 1.0
+    num, den = signal.ss2tf(A_vr, B_vr.reshape(2, 1), C, np.zeros((1, 1)))
     b1, b0 = num[0][-2], num[0][-1]
     a1, a0 = den[-2], den[-1]
     poles = np.roots([1.0, a1, a0])
     if np.any(np.abs(poles.imag) > 1e-12 * np.max(np.abs(poles))):
         raise ValueError("the sway-yaw poles are complex: no real Nomoto time constants")
+    # T1 >= T2 by value (as for the P&B ships since the start); Table 7.1 lists the tanker's negative,
+    # dominant time constant first, so its T1, T2 come out swapped: the same model (docs/model.md)
     t1, t2 = sorted((-1.0 / p.real for p in poles), reverse=True)
     return Nomoto(K=float(b0 / a0), T1=float(t1), T2=float(t2), T3=float(b1 / b0))
 
 
 def roll_period_formula(vessel: Vessel, values: Values) -> float:
     """T0 = 2 pi sqrt((I_xx - K_pdot) / (rho g nabla GM)), P&B section 8.1 (with I_xx, not I_zz)."""
-    H = _mass_matrix_vpr(vessel, values)  # H[1, 1] = I_xx - K_pdot, dimensional for either vessel
+    H = _mass_matrix_vpr(vessel, values)  # H[1, 1] = I_xx - K_pdot, dimensional
     return (
         2
         * math.pi
@@ -335,10 +289,20 @@ def pivot_point_765(vessel: Vessel, values: Values, model: LinearModel) -> float
     derivatives H A and H B (``Y_r`` there includes the -m u0 of the rigid body). The steady state of the
     force equations does not depend on the mass matrix, so this is the pivot point of the steady turn of
     the sway-yaw equations with roll frozen; H^-1 of a 4-DOF ship mixes roll into the decoupled (7.146)
-    rows, which is why :attr:`Analysis.pivot_point_decoupled` differs."""
-    H = _mass_matrix_vpr(vessel, values)
-    F, G = H @ model.A[:3], H @ model.B[:3]
-    y_v, y_r, n_v, n_r, y_d, n_d = F[0, 0], F[0, 2], F[2, 0], F[2, 2], G[0], G[2]
+    rows, which is why :attr:`Analysis.pivot_point_decoupled` differs. A 3-DOF model needs no H: its rows
+    are the sway and yaw equations themselves."""
+    states = model.states
+    if "v" not in states or "r" not in states:
+        raise ValueError("no sway and yaw states: no pivot point")
+    rows = [states.index(n) for n in FORCE_STATES if n in states]
+    F, G = model.A[rows], model.B[rows]
+    if "p" in states:
+        H = _mass_matrix_vpr(vessel, values)
+        F, G = H @ F, H @ G
+    force_names = [n for n in FORCE_STATES if n in states]
+    iy, i_n = force_names.index("v"), force_names.index("r")
+    jv, jr = states.index("v"), states.index("r")
+    y_v, y_r, n_v, n_r, y_d, n_d = F[iy, jv], F[iy, jr], F[i_n, jv], F[i_n, jr], G[iy], G[i_n]
     return float(-(n_r * y_d - y_r * n_d) / (y_v * n_d - n_v * y_d))
 
 
@@ -348,25 +312,27 @@ def default_omega(n: int = 200) -> np.ndarray:
 
 
 def frequency_response(
-    A: np.ndarray, B: np.ndarray, omega: np.ndarray
+    A: np.ndarray, B: np.ndarray, omega: np.ndarray, states: tuple[str, ...] = LATERAL
 ) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """(magnitude dB, unwrapped phase deg) of C (j w I - A)^-1 B for each output (psi from the full 5-state
-    model, which has the integrator)."""
+    """(magnitude dB, unwrapped phase deg) of C (j w I - A)^-1 B for each output the model has (psi from
+    the full model, which has the integrator)."""
     out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-    eye = np.eye(5)
-    resp = np.array([np.linalg.solve(1j * w * eye - A, B) for w in omega])  # (n, 5)
+    eye = np.eye(len(states))
+    resp = np.array([np.linalg.solve(1j * w * eye - A, B) for w in omega])  # (n_omega, n)
     for output, name in OUTPUTS.items():
-        h = resp[:, LATERAL.index(name)]
+        if not has_output(states, output):
+            continue
+        h = resp[:, states.index(name)]
         out[output] = (20 * np.log10(np.abs(h)), np.degrees(np.unwrap(np.angle(h))))
     return out
 
 
 def _defined(fn: Callable[[], T]) -> T | None:
     """``fn()``, or None where the quantity is undefined for these parameters (a singular steady state,
-    complex sway-yaw poles, GM <= 0 in T0) or not finite."""
+    complex sway-yaw poles, GM <= 0 in T0, no state for it) or not finite."""
     try:
         value = fn()
-    except (ValueError, ZeroDivisionError, FloatingPointError, np.linalg.LinAlgError):
+    except (ValueError, ZeroDivisionError, FloatingPointError, np.linalg.LinAlgError, KeyError):
         return None
     if isinstance(value, float) and not math.isfinite(value):
         return None
@@ -376,62 +342,81 @@ def _defined(fn: Callable[[], T]) -> T | None:
 def analyse(
     vessel: Vessel, values: Values, speed: float, method: str = "numeric", n_omega: int = 200
 ) -> Analysis:
-    """Everything derived from the linear model; quantities undefined for odd parameters are None."""
+    """Everything derived from the linear model; quantities undefined for odd parameters, or for which
+    the model has no state, are None."""
     model = linearize(vessel, values, speed, method)
-    A, B = model.A, model.B
+    A, B, states = model.A, model.B, model.states
     if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
         raise ValueError("the linearised model is not finite for these parameters")
-    iv, ip, ir, iphi, ipsi = range(5)
-    roll_A = A[np.ix_([ip, iphi], [ip, iphi])]
-    roll_B = B[[ip, iphi]]
-    sy_A = A[np.ix_([iv, ir, ipsi], [iv, ir, ipsi])]
-    sy_B = B[[iv, ir, ipsi]]
-    A_vr = A[np.ix_([iv, ir], [iv, ir])]
-    B_vr = B[[iv, ir]]
+    dyn = _dynamic(states)
+    roll_idx = [states.index(n) for n in ("p", "phi") if n in states]
+    roll = (A[np.ix_(roll_idx, roll_idx)], B[roll_idx]) if len(roll_idx) == 2 else None
+    sy_idx = [i for i, n in enumerate(states) if n not in ("p", "phi")]
+    sy_states = tuple(states[i] for i in sy_idx)
+    sy = (A[np.ix_(sy_idx, sy_idx)], B[sy_idx])
+    yaw_idx = [i for i in sy_idx if states[i] != "psi"]  # [v, r], [r, q] or [r]
+    A_vr, B_vr = A[np.ix_(yaw_idx, yaw_idx)], B[yaw_idx]
+    yaw_names = [states[i] for i in yaw_idx]
 
-    def decoupled_pivot() -> float:
-        steady = -np.linalg.solve(A_vr, B_vr)  # (v, r) per unit delta in the steady turn, (7.63)
-        return float(-steady[0] / steady[1])
+    def nomoto() -> Nomoto:
+        if "r" not in yaw_names or len(yaw_names) > 2:
+            raise ValueError("no one- or two-state yaw subsystem")
+        return nomoto_constants(A_vr, B_vr, yaw_names.index("r"))
 
-    def coupled_pivot() -> float:
-        steady = -np.linalg.solve(A[:4, :4], B[:4])  # (v, p, r, phi) per unit delta
-        return float(-steady[0] / steady[2])
+    def steady_pivot(idx: list[int]) -> float:
+        names = [states[i] for i in idx]
+        steady = -np.linalg.solve(A[np.ix_(idx, idx)], B[idx])  # per unit delta in the steady turn, (7.63)
+        return float(-steady[names.index("v")] / steady[names.index("r")])
 
-    roll_osc = [complex(e) for e in np.linalg.eigvals(roll_A) if e.imag > 1e-9]
+    roll_osc = [] if roll is None else [complex(e) for e in np.linalg.eigvals(roll[0]) if e.imag > 1e-9]
     omega = default_omega(n_omega)
+    has_roll = "phi" in states
     return Analysis(
         model=model,
-        eigenvalues=np.linalg.eigvals(A[:4, :4]),
-        roll_mode=roll_mode(A),
-        roll_period_formula=_defined(lambda: roll_period_formula(vessel, values)),
-        transfer_functions={k: transfer_function(A, B, k) for k in OUTPUTS},
-        roll_subsystem=(roll_A, roll_B),
-        sway_yaw_subsystem=(sy_A, sy_B),
+        eigenvalues=np.linalg.eigvals(A[np.ix_(dyn, dyn)]),
+        roll_mode=roll_mode(A, states),
+        roll_period_formula=_defined(lambda: roll_period_formula(vessel, values)) if has_roll else None,
+        transfer_functions={k: transfer_function(A, B, k, states) for k in OUTPUTS if has_output(states, k)},
+        roll_subsystem=roll,
+        sway_yaw_subsystem=sy,
+        sway_yaw_states=sy_states,
         roll_subsystem_mode=_mode(roll_osc[0]) if roll_osc else None,
-        nomoto=_defined(lambda: nomoto_constants(A_vr, B_vr)),
+        nomoto=_defined(nomoto),
         pivot_point=_defined(lambda: pivot_point_765(vessel, values, model)),
-        pivot_point_decoupled=_defined(decoupled_pivot),
-        pivot_point_coupled=_defined(coupled_pivot),
+        pivot_point_decoupled=_defined(lambda: steady_pivot(yaw_idx)),
+        pivot_point_coupled=_defined(lambda: steady_pivot(dyn)),
         omega=omega,
-        frequency_response=frequency_response(A, B, omega),
+        frequency_response=frequency_response(A, B, omega, states),
     )
 
 
 # --- the linear model as a vessel family for the integrator --------------------------------------------
 
 LIN_SPEED = 3
-LIN_A = 4  # 25 entries, row-major
-LIN_B = LIN_A + 25  # 5 entries
-LIN_SIZE = LIN_B + 5
+LIN_N = 4  # number of linear states n
+LIN_IDX = 5  # indices of u, v, phi, psi, north, east in the vessel's state (-1: absent)
+LIN_Z = LIN_IDX + 6  # n indices of the linear states in the vessel's state
+MAX_LINEAR = 8
 
 
-def pack_linear(model: LinearModel, steering: tuple[float, float, float]) -> np.ndarray:
-    """``P`` for :func:`linear_rhs`: steering, approach speed, A and B."""
-    P = np.zeros(LIN_SIZE)
+def pack_linear(
+    model: LinearModel, steering: tuple[float, float, float], vessel: Vessel | None = None
+) -> np.ndarray:
+    """``P`` for :func:`linear_rhs`: steering, approach speed, where the states are in the vessel's state
+    vector, A and B (row-major after the indices)."""
+    names = vessel.state_names if vessel is not None else ("u", "v", "p", "r", "phi", "psi", "north", "east")
+    n = len(model.states)
+    if n > MAX_LINEAR:
+        raise ValueError(f"at most {MAX_LINEAR} linear states")
+    P = np.zeros(LIN_Z + n + n * n + n)
     P[0:3] = steering
     P[LIN_SPEED] = model.speed
-    P[LIN_A : LIN_A + 25] = model.A.ravel()
-    P[LIN_B : LIN_B + 5] = model.B
+    P[LIN_N] = n
+    for k, name in enumerate(("u", "v", "phi", "psi", "north", "east")):
+        P[LIN_IDX + k] = names.index(name) if name in names else -1
+    P[LIN_Z : LIN_Z + n] = [names.index(s) for s in model.states]
+    P[LIN_Z + n : LIN_Z + n + n * n] = model.A.ravel()
+    P[LIN_Z + n + n * n :] = model.B
     return P
 
 
@@ -439,15 +424,26 @@ def pack_linear(model: LinearModel, steering: tuple[float, float, float]) -> np.
 def linear_rhs(
     x: np.ndarray, delta: float, P: np.ndarray, S: np.ndarray, dx: np.ndarray, work: np.ndarray
 ) -> None:
-    """The linear model in the state layout of ``dynamics`` (u, v, p, r, phi, psi, north, east): surge held
-    at the approach speed, z = [v, p, r, phi, psi] from A z + B delta, the track from the kinematics."""
-    for i in range(5):
-        acc = P[LIN_B + i] * delta
-        for j in range(5):
-            acc += P[LIN_A + 5 * i + j] * x[1 + j]
-        dx[1 + i] = acc
-    dx[0] = 0.0
-    u, v, phi, psi = x[0], x[1], x[4], x[5]
-    cphi = math.cos(phi)
-    dx[6] = u * math.cos(psi) - v * math.sin(psi) * cphi
-    dx[7] = u * math.sin(psi) + v * math.cos(psi) * cphi
+    """The linear model in the vessel's state layout: the linear states from A z + B delta, every other
+    state (surge, a shaft speed) held, the track from the kinematics with surge at its held value (the
+    approach speed for a model without surge)."""
+    n = int(P[LIN_N])
+    a0 = LIN_Z + n
+    b0 = a0 + n * n
+    for i in range(x.size):
+        dx[i] = 0.0
+    for i in range(n):
+        acc = P[b0 + i] * delta
+        for j in range(n):
+            acc += P[a0 + n * i + j] * x[int(P[LIN_Z + j])]
+        dx[int(P[LIN_Z + i])] = acc
+    i_u, i_v, i_phi, i_psi = int(P[LIN_IDX]), int(P[LIN_IDX + 1]), int(P[LIN_IDX + 2]), int(P[LIN_IDX + 3])
+    i_n, i_e = int(P[LIN_IDX + 4]), int(P[LIN_IDX + 5])
+    if i_n < 0 or i_psi < 0:
+        return
+    u = x[i_u] if i_u >= 0 else P[LIN_SPEED]
+    v = x[i_v] if i_v >= 0 else 0.0
+    cphi = math.cos(x[i_phi]) if i_phi >= 0 else 1.0
+    psi = x[i_psi]
+    dx[i_n] = u * math.cos(psi) - v * math.sin(psi) * cphi
+    dx[i_e] = u * math.sin(psi) + v * math.cos(psi) * cphi

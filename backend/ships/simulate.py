@@ -188,7 +188,7 @@ def simulate(
     if model == "linear":
         lin = linearize.linearize(v, values, approach, linear_method)
         steering = (float(built.P[0]), float(built.P[1]), float(built.P[2]))
-        rhs, P, S = linearize.linear_rhs, linearize.pack_linear(lin, steering), np.zeros((0, 4), np.int64)
+        rhs, P, S = linearize.linear_rhs, linearize.pack_linear(lin, steering, v), np.zeros((0, 4), np.int64)
     elif model != "nonlinear":
         raise InputError(f"model must be 'nonlinear' or 'linear', got {model!r}", "model")
     out = np.empty((prep.n_out, z0.size + 1))

@@ -9,7 +9,16 @@ import numpy as np
 import viser
 import viser.uplot as up
 
-from shared_models.linearization import LinearizationResponse
+from shared_models.linearization import Bode, LinearizationResponse
+
+NO_ROLL = "no roll DOF in this model"
+
+
+def _bode_or_gap(bode: Bode | None, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(magnitude, phase), NaN (an empty curve) where the model has no such output."""
+    if bode is None:
+        return np.full(n, np.nan), np.full(n, np.nan)
+    return np.asarray(bode.magnitude_db), np.asarray(bode.phase_deg)
 
 
 def _c(z: list[float]) -> str:
@@ -30,16 +39,24 @@ def summary(lin: LinearizationResponse) -> str:
             f"  \nRoll: period **{rm.period_s:.2f} s**, ζ = {rm.damping_ratio:.3f}, "
             f"ωn = {rm.natural_frequency_rad_s:.3f} rad/s; T0 (P&B 8.1) = {t0}"
         )
+    elif lin.transfer_functions.roll is None:
+        lines.append(f"  \nRoll: {NO_ROLL}")
     if lin.nomoto is not None:
         n = lin.nomoto
-        lines.append(
-            f"  \nNomoto: K = {n.K_1_s:.4g} 1/s, T1 = {n.T1_s:.3g} s, T2 = {n.T2_s:.3g} s, "
-            f"T3 = {n.T3_s:.3g} s, T = {n.T_s:.3g} s"
-        )
+        if n.T2_s is None or n.T3_s is None:
+            lines.append(f"  \nNomoto (first order): K = {n.K_1_s:.4g} 1/s, T = {n.T_s:.3g} s")
+        else:
+            lines.append(
+                f"  \nNomoto: K = {n.K_1_s:.4g} 1/s, T1 = {n.T1_s:.3g} s, T2 = {n.T2_s:.3g} s, "
+                f"T3 = {n.T3_s:.3g} s, T = {n.T_s:.3g} s"
+            )
     if lin.pivot_point_m is not None:
         lines.append(f"  \nPivot point (Fossen 7.65): {lin.pivot_point_m:.1f} m forward of midships")
-    if lin.transfer_functions.roll.non_minimum_phase:
-        zeros = [_c(z) for z in lin.transfer_functions.roll.zeros if z[0] > 0]
+    elif lin.transfer_functions.sway is None:
+        lines.append("  \nPivot point: undefined (no sway DOF in this model)")
+    roll = lin.transfer_functions.roll
+    if roll is not None and roll.non_minimum_phase:
+        zeros = [_c(z) for z in roll.zeros if z[0] > 0]
         lines.append(
             f"  \n⚠ **Non-minimum-phase roll**: δ → φ has a right-half-plane zero at {', '.join(zeros)}: "
             "the ship first heels into the turn, then out of it."
@@ -55,6 +72,7 @@ def summary(lin: LinearizationResponse) -> str:
 @dataclass
 class LinearPanel:
     text: viser.GuiMarkdownHandle
+    note: viser.GuiMarkdownHandle
     magnitude: viser.GuiUplotHandle
     phase: viser.GuiUplotHandle
 
@@ -62,12 +80,15 @@ class LinearPanel:
         self.text.content = summary(lin)
         fr = lin.frequency_response
         w = np.asarray(fr.omega_rad_s)
-        self.magnitude.data = (w, np.asarray(fr.roll.magnitude_db), np.asarray(fr.heading.magnitude_db))
-        self.phase.data = (w, np.asarray(fr.roll.phase_deg), np.asarray(fr.heading.phase_deg))
+        roll_mag, roll_phase = _bode_or_gap(fr.roll, w.size)
+        self.note.content = "" if fr.roll is not None else f"_Bode δ→φ: {NO_ROLL}; δ→ψ only._"
+        self.magnitude.data = (w, roll_mag, np.asarray(fr.heading.magnitude_db))
+        self.phase.data = (w, roll_phase, np.asarray(fr.heading.phase_deg))
 
 
 def build(gui: viser.GuiApi) -> LinearPanel:
     text = gui.add_markdown("_Linearising…_")
+    note = gui.add_markdown("")
     series = (
         up.Series(label="ω (rad/s)"),
         up.Series(label="δ→φ", stroke="#1f77b4", width=2),
@@ -79,4 +100,4 @@ def build(gui: viser.GuiApi) -> LinearPanel:
         data=zeros, series=series, scales=scales, title="Bode magnitude (dB, per rad)", aspect=2.0
     )
     phase = gui.add_uplot(data=zeros, series=series, scales=scales, title="Bode phase (deg)", aspect=2.0)
-    return LinearPanel(text, magnitude, phase)
+    return LinearPanel(text, note, magnitude, phase)

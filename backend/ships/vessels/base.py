@@ -10,6 +10,9 @@ import numpy as np
 
 from backend.ships.params import ParameterTable, Values
 
+# The lateral (sway-roll-yaw) states in the order the linearisation uses; a vessel has the ones it has.
+LATERAL = ("v", "p", "r", "phi", "psi")
+
 
 @dataclass(frozen=True)
 class Built:
@@ -27,8 +30,15 @@ class Vessel:
 
     ``build(values, approach_speed)`` turns resolved parameter values (units of the table) into a
     :class:`Built`; ``rhs`` is the family's compiled right-hand side ``rhs(x, delta, P, S, dx)``;
-    ``channels`` maps the standard series names (``u v p r phi psi north east``) to state indices;
-    a channel a vessel does not have (roll for a 3-DOF model) is simply absent.
+    ``channels`` maps the standard series names (``u v p r phi psi north east``, and ``n`` for a shaft
+    speed) to state indices; a channel a vessel does not have (roll for a 3-DOF model) is simply absent.
+
+    For the linearisation (``linearize.py``): ``lateral_states(values)`` names the states of the linear
+    model (default: the :data:`LATERAL` states the vessel has, in that order; a model with a state of its
+    own, such as the second-order Nomoto model's, says so here); ``lateral_mass(values)`` is the
+    dimensional mass matrix over the lateral states that have a force equation (v, p, r, in that order),
+    needed to recover force-level derivatives of a model with roll; ``analytic(values, speed)`` is the
+    source's closed-form or published linear model ``(A, B)`` in the ``lateral_states`` order.
     """
 
     id: str
@@ -47,6 +57,15 @@ class Vessel:
     )
     heel_limit_deg: float = 60.0
     notes: tuple[str, ...] = field(default_factory=tuple)
+    lateral_states: Callable[[Values], tuple[str, ...]] | None = None
+    lateral_mass: Callable[[Values], np.ndarray] | None = None
+    analytic: Callable[[Values, float], tuple[np.ndarray, np.ndarray]] | None = None
+
+    def lateral(self, values: Values) -> tuple[str, ...]:
+        """The states of the linear model for these parameter values."""
+        if self.lateral_states is not None:
+            return self.lateral_states(values)
+        return tuple(n for n in LATERAL if n in self.channels)
 
     @property
     def length(self) -> float:

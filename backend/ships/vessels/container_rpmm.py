@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from backend.ships import dynamics, terms
+from backend.ships import dynamics, pb_analytic, terms
 from backend.ships.params import Parameter, ParameterTable, Values
 from backend.ships.vessels.base import Built, Vessel
 
@@ -284,6 +284,16 @@ def steering_si(values: Values) -> tuple[float, float, float]:
     return (math.radians(values["delta_max"]), math.radians(values["delta_dot_max"]), 1.0 / values["T_delta"])
 
 
+def lateral_mass(values: Values) -> np.ndarray:
+    """The (v, p, r) block of the mass matrix H (eq. (45)), dimensional."""
+    return pb_analytic.mass_matrix_vpr(build(values, values["U_nom"]).P)
+
+
+def analytic(values: Values, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """The report's linear model (``pb_analytic.container``) in z = [v, p, r, phi, psi]."""
+    return pb_analytic.container(values, speed, lateral_mass(values))
+
+
 VESSEL = Vessel(
     id="container_rpmm",
     name="Container ship (Perez & Blanke RPMM model)",
@@ -306,4 +316,6 @@ VESSEL = Vessel(
     forces=dynamics.hydro_forces,
     channels={name: i for i, name in enumerate(dynamics.STATE_NAMES)},
     state_names=dynamics.STATE_NAMES,
+    lateral_mass=lateral_mass,
+    analytic=analytic,
 )

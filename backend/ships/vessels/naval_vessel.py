@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from backend.ships import dynamics, terms
+from backend.ships import dynamics, pb_analytic, terms
 from backend.ships.params import Parameter, ParameterTable, Values
 from backend.ships.vessels.base import Built, Vessel
 
@@ -419,6 +419,16 @@ def build(values: Values, approach_speed: float) -> Built:
     return Built(P=P, S=S, x0=dynamics.straight_running(approach_speed))
 
 
+def lateral_mass(values: Values) -> np.ndarray:
+    """The (v, p, r) block of the mass matrix H (eq. (45)), dimensional."""
+    return pb_analytic.mass_matrix_vpr(build(values, values["U_nom"]).P)
+
+
+def analytic(values: Values, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """The report's linear model (``pb_analytic.naval``) in z = [v, p, r, phi, psi]."""
+    return pb_analytic.naval(values, speed, lateral_mass(values))
+
+
 VESSEL = Vessel(
     id="naval_vessel",
     name="Multipurpose naval vessel (Perez & Blanke RPMM model)",
@@ -439,4 +449,6 @@ VESSEL = Vessel(
     forces=dynamics.hydro_forces,
     channels={name: i for i, name in enumerate(dynamics.STATE_NAMES)},
     state_names=dynamics.STATE_NAMES,
+    lateral_mass=lateral_mass,
+    analytic=analytic,
 )
