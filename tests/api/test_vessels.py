@@ -15,7 +15,7 @@ def test_get_health_ok(client: httpx.Client) -> None:
 
 def test_list_vessels_has_the_seed_ships(client: httpx.Client) -> None:
     body = client.get("/vessels").json()
-    assert {v["id"] for v in body} == {"container_rpmm", "naval_vessel"}
+    assert {v["id"] for v in body} == set(VESSELS) >= {"container_rpmm", "naval_vessel"}
     naval = next(v for v in body if v["id"] == "naval_vessel")
     assert naval["length_m"] == 48.0 and naval["nominal_speed_m_s"] == 8.0 and naval["dof"] == 4
 
@@ -26,6 +26,14 @@ def test_read_vessel_lists_every_parameter(client: httpx.Client) -> None:
         assert [p.name for p in detail.parameters] == list(vessel.table.names)
         by_name = {p.name: p for p in detail.parameters}
         assert by_name["delta_max"].unit == "deg"
+        assert [p.name for p in detail.parameters if p.derived] == [
+            p.name for p in vessel.table if p.derived is not None
+        ]
+    for vessel_id in ("container_rpmm", "naval_vessel"):  # m = rho * displacement; GM is data
+        by_name = {
+            p.name: p
+            for p in VesselDetail.model_validate(client.get(f"/vessels/{vessel_id}").json()).parameters
+        }
         assert by_name["m"].derived and not by_name["GM"].derived
     naval = VesselDetail.model_validate(client.get("/vessels/naval_vessel").json())
     assert naval.steering.time_constant_s == 0.2 and naval.steering.max_rate_deg_s == 20.0

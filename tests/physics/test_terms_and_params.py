@@ -120,7 +120,18 @@ def test_resolve_unknown_name_lists_valid_ones() -> None:
 def test_unknown_vessel_lists_ids() -> None:
     with pytest.raises(UnknownVesselError) as err:
         get_vessel("titanic")
-    assert set(err.value.known) == set(VESSELS) == {"container_rpmm", "naval_vessel"}
+    assert (
+        set(err.value.known)
+        == set(VESSELS)
+        == {
+            "container_rpmm",
+            "naval_vessel",
+            "container_son_nomoto",
+            "mariner",
+            "nomoto_cargo",
+            "nomoto_tanker",
+        }
+    )
 
 
 def test_every_parameter_documented() -> None:

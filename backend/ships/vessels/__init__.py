@@ -2,10 +2,20 @@
 
 from __future__ import annotations
 
-from backend.ships.vessels import container_rpmm, naval_vessel
+from backend.ships.vessels import container_rpmm, container_son_nomoto, mariner, naval_vessel, nomoto
 from backend.ships.vessels.base import Vessel
 
-VESSELS: dict[str, Vessel] = {v.id: v for v in (container_rpmm.VESSEL, naval_vessel.VESSEL)}
+VESSELS: dict[str, Vessel] = {
+    v.id: v
+    for v in (
+        container_rpmm.VESSEL,
+        naval_vessel.VESSEL,
+        container_son_nomoto.VESSEL,
+        mariner.VESSEL,
+        nomoto.CARGO,
+        nomoto.TANKER,
+    )
+}
 
 
 class UnknownVesselError(KeyError):

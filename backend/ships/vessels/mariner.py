@@ -1,0 +1,250 @@
+"""Mariner class cargo ship (Fossen section 7.1.3, eqs. (7.26)-(7.30); example 7.2): 3 DOF, surge, sway, yaw.
+
+Data: ``shared/data/fossen-ch7-vessels.md`` (the MSS toolbox's ``mariner.m``). Abkowitz's third-order
+Taylor series about U0 = 7.7175 m/s (15 kn): every coefficient multiplies the monomial its name spells
+(``terms.py``) in the prime variables u' = (u - U0)/U (the surge perturbation), v' = v/U, r' = r L/U and
+delta, with U = sqrt(u^2 + v^2). Masses m11 = m - X_udot, m22 = m - Y_vdot, m23 = m x_G - Y_rdot,
+m32 = m x_G - N_vdot, m33 = I_z - N_rdot (prime):
+
+    m11 du_dot = X' U^2 / L,  [m22 m23; m32 m33] [v_dot L/U^2; r_dot L^2/U^2] = [Y'; N'],  psi_dot = r.
+
+Y_r already contains -m' u'_0 (example 7.2) and X_rv = m': there is no separate rigid-body Coriolis term.
+State ``[u, v, r, psi, north, east]`` with u the surge velocity itself (u = U0 + Delta u). At an approach
+speed other than U0 a constant thrust balances X' there (the large-signal idea P&B use for their container
+ship); at U0 it is zero.
+
+Sign: the coefficients follow RudderLab's convention already (Y_d > 0, N_d < 0: delta > 0 turns to port,
+as for a rudder behind the CG). The MSS file turns to starboard for a positive *input* only because its
+first line is ``delta_c = -ui``; no flip belongs in the force equations, and the step test checks it.
+Axes are SNAME in both. The model has no roll: heel and roll rate are absent from its results.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from backend.ships import terms
+from backend.ships.forces.hull import term_sum
+from backend.ships.params import Parameter, ParameterTable, Values
+from backend.ships.vessels.base import Built, Vessel
+
+_DATA = "fossen-ch7-vessels.md, Mariner"
+STATE_NAMES = ("u", "v", "r", "psi", "north", "east")
+
+LENGTH, U0, M11, MINV, THRUST = 3, 4, 5, 6, 10  # MINV: 4 entries, inverse of [m22 m23; m32 m33]
+COEF0 = 11
+
+
+def _p(
+    name: str, symbol: str, value: float, unit: str, desc: str, group: str, source: str = _DATA
+) -> Parameter:
+    return Parameter(name, symbol, value, unit, desc, source, group)
+
+
+PARTICULARS = (
+    _p("L_pp", "L_pp", 160.93, "m", "Length between perpendiculars; the prime system's L.", "particulars"),
+    _p(
+        "U_nom",
+        "U_0",
+        7.7175,
+        "m/s",
+        "Service speed, 15 kn: the expansion point of the Taylor series (Fossen example 7.2 prints "
+        "7.175 m/s, a misprint of 15 kn = 7.72 m/s).",
+        "particulars",
+    ),
+    _p("m", "m'", 798e-5, "1", "Mass (prime, / (1/2 rho L^3)). The data file prints 798 (x 1e-5).", "mass"),
+    _p("I_z", "I'_z", 39.2e-5, "1", "Yaw inertia (prime). Printed 39.2 (x 1e-5).", "mass"),
+    _p("x_G", "x'_G", -0.023, "1", "x coordinate of the CG (prime, / L).", "mass"),
+)
+
+STEERING = (
+    _p("delta_max", "δ_max", 40.0, "deg", "Rudder angle limit.", "steering"),
+    _p("delta_dot_max", "δ̇_max", 5.0, "deg/s", "Rudder rate limit.", "steering"),
+    _p(
+        "T_delta",
+        "T_δ",
+        1.0,
+        "s",
+        "Steering servo time constant: delta_dot = (delta_c - delta) / 1 s.",
+        "steering",
+    ),
+)
+
+# Prime coefficients x 1e-5, as printed in the data file.
+_COEFFICIENTS = """X_udot -42; X_u -184; X_uu -110; X_uuu -215; X_vv -899; X_rr 18; X_dd -95; X_udd -190;
+    X_vd 93; X_uvd 93; Y_vdot -748; Y_rdot -9.354; Y_v -1160; Y_r -499; Y_vvv -8078; Y_vvr 15356; Y_vu -1160;
+    Y_ru -499; Y_d 278; Y_ddd -90; Y_ud 556; Y_uud 278; Y_vdd -4; Y_vvd 1190; Y_0 -4; Y_0u -8; Y_0uu -4;
+    N_vdot 4.646; N_rdot -43.8; N_v -264; N_r -166; N_vvv 1636; N_vvr -5483; N_vu -264; N_ru -166; N_d -139;
+    N_ddd 45; N_ud -278; N_uud -139; N_vdd 13; N_vvd -489; N_0 3; N_0u 6; N_0uu 3"""
+_TEXT = {terms.V: "v'", terms.R: "r'", terms.D: "δ", terms.U: "u'"}
+
+
+def _coefficients() -> tuple[Parameter, ...]:
+    out = []
+    for item in _COEFFICIENTS.replace("\n", " ").split(";"):
+        name, printed = item.split()
+        value = float(printed) * 1e-5
+        source = f"{_DATA}; Fossen eq. (7.30)"
+        if name.endswith("dot"):
+            desc, group = "Added mass/inertia (prime)", "added_mass"
+        else:
+            mono = " ".join(_TEXT[f] for f in terms.parse_monomial(name).factors) or "1"
+            desc = f"Hydrodynamic derivative (prime); multiplies {mono}"
+            group = "rudder" if "d" in name.split("_", 1)[1] else "hydrodynamic"
+        if name == "Y_r":
+            desc += "; includes -m' u'_0 (example 7.2: Y'_r - m'u'_0 = -499e-5)"
+        out.append(
+            _p(
+                name,
+                terms.symbol_for(name, prime=True),
+                value,
+                "1",
+                f"{desc}. Printed {printed} (x 1e-5).",
+                group,
+                source,
+            )
+        )
+    # X_rv = m' (the data file), recomputed from m unless overridden
+    out.append(
+        Parameter(
+            "X_rv",
+            "X'_{rv}",
+            798e-5,
+            "1",
+            "Multiplies r' v'; equals m' (the rigid-body v r term), recomputed from m unless overridden.",
+            f"{_DATA}; Fossen eq. (7.30)",
+            "hydrodynamic",
+            derived=lambda p: p["m"],
+        )
+    )
+    return tuple(out)
+
+
+COEFFICIENTS = _coefficients()
+TABLE = ParameterTable((*PARTICULARS, *STEERING, *COEFFICIENTS))
+TERM_NAMES = tuple(p.name for p in COEFFICIENTS if not p.name.endswith("dot"))
+_TABLE = terms.term_table(TERM_NAMES)
+
+
+def prime_mass_matrix(values: Values) -> np.ndarray:
+    """[m22 m23; m32 m33] over (v', r'), prime."""
+    m, xg = values["m"], values["x_G"]
+    return np.array(
+        [
+            [m - values["Y_vdot"], m * xg - values["Y_rdot"]],
+            [m * xg - values["N_vdot"], values["I_z"] - values["N_rdot"]],
+        ]
+    )
+
+
+def _surge_force(values: Values, speed: float) -> float:
+    """X' in straight running at ``speed`` (only the u' terms survive)."""
+    up = (speed - values["U_nom"]) / speed
+    return values["X_u"] * up + values["X_uu"] * up**2 + values["X_uuu"] * up**3
+
+
+def build(values: Values, approach_speed: float) -> Built:
+    P = np.zeros(COEF0 + _TABLE.n_coefficients)
+    P[0] = math.radians(values["delta_max"])
+    P[1] = math.radians(values["delta_dot_max"])
+    P[2] = 1.0 / values["T_delta"]
+    L = values["L_pp"]
+    P[LENGTH], P[U0] = L, values["U_nom"]
+    P[M11] = values["m"] - values["X_udot"]
+    P[MINV : MINV + 4] = np.linalg.inv(prime_mass_matrix(values)).ravel()
+    # constant thrust (as an acceleration) balancing X' in straight running at the approach speed
+    P[THRUST] = -_surge_force(values, approach_speed) * approach_speed**2 / (L * P[M11])
+    P[COEF0:] = _TABLE.coefficients(np.array([values[n] for n in TERM_NAMES]))
+    x0 = np.zeros(len(STATE_NAMES))
+    x0[0] = approach_speed
+    return Built(P=P, S=_TABLE.factors, x0=x0)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def rhs(x: np.ndarray, delta: float, P: np.ndarray, S: np.ndarray, dx: np.ndarray, work: np.ndarray) -> None:
+    """dx/dt of the Mariner model (data file form of Fossen (7.26)-(7.30))."""
+    u, v, r, psi = x[0], x[1], x[2], x[3]
+    L = P[LENGTH]
+    U = math.sqrt(u * u + v * v)
+    f = work[: terms.N_FACTORS]
+    f[:] = 0.0
+    f[terms.ONE] = 1.0
+    f[terms.U] = (u - P[U0]) / U
+    f[terms.V] = v / U
+    f[terms.R] = r * L / U
+    f[terms.D] = delta
+    f[terms.ABS_U], f[terms.ABS_V], f[terms.ABS_R], f[terms.ABS_D] = (
+        abs(f[terms.U]),
+        abs(f[terms.V]),
+        abs(f[terms.R]),
+        abs(delta),
+    )
+    acc = work[terms.N_FACTORS : terms.N_FACTORS + 4]
+    acc[:] = 0.0
+    term_sum(f, S, P[COEF0:], acc)
+    y, n = acc[1], acc[3]
+    mi = P[MINV : MINV + 4]
+    dx[0] = acc[0] * U * U / (L * P[M11]) + P[THRUST]
+    dx[1] = (mi[0] * y + mi[1] * n) * U * U / L
+    dx[2] = (mi[2] * y + mi[3] * n) * U * U / (L * L)
+    dx[3] = r
+    dx[4] = u * math.cos(psi) - v * math.sin(psi)
+    dx[5] = u * math.sin(psi) + v * math.cos(psi)
+
+
+def analytic(values: Values, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """The linear sway-yaw model from the linear coefficients (those of example 7.2 at U0, with the
+    u'-cross terms Y_vu u', Y_ud u' + Y_uud u'^2, ... at another speed), in z = [v, r, psi]."""
+    L, U = values["L_pp"], speed
+    ua = (U - values["U_nom"]) / U
+
+    def lin(force: str) -> tuple[float, float, float]:
+        c = values.get
+        return (
+            c(f"{force}_v", 0.0) + c(f"{force}_vu", 0.0) * ua,
+            c(f"{force}_r", 0.0) + c(f"{force}_ru", 0.0) * ua,
+            c(f"{force}_d", 0.0) + c(f"{force}_ud", 0.0) * ua + c(f"{force}_uud", 0.0) * ua * ua,
+        )
+
+    y_v, y_r, y_d = lin("Y")
+    n_v, n_r, n_d = lin("N")
+    # prime forces per state (v' = v/U, r' = r L/U); v_dot = (U^2/L) v_dot', r_dot = (U^2/L^2) r_dot'
+    F = np.array([[y_v / U, y_r * L / U], [n_v / U, n_r * L / U]])
+    G = np.array([y_d, n_d])
+    Minv = np.linalg.inv(prime_mass_matrix(values))
+    scale = np.array([U * U / L, U * U / (L * L)])
+    A = np.zeros((3, 3))
+    A[:2, :2] = scale[:, None] * (Minv @ F)
+    A[2, 1] = 1.0
+    B = np.zeros(3)
+    B[:2] = scale * (Minv @ G)
+    return A, B
+
+
+VESSEL = Vessel(
+    id="mariner",
+    name="Mariner class cargo ship (Fossen 7.1.3, example 7.2)",
+    description=(
+        "A 160.93 m Mariner class cargo ship in 3 DOF (surge, sway, yaw; no roll): Abkowitz's third-order "
+        "Taylor-series model from captive tests (Chislett and Strom-Tejsen), the MSS toolbox's mariner.m. "
+        "Service speed 15 kn (7.72 m/s)."
+    ),
+    dof=3,
+    source="Fossen, Handbook of Marine Craft Hydrodynamics and Motion Control (2011), 7.1.3, example 7.2",
+    references=(
+        "M. S. Chislett and J. Strom-Tejsen, Planar motion mechanism tests and full-scale steering and "
+        "manoeuvring predictions for a Mariner class vessel, Hydro- and Aerodynamics Laboratory, Lyngby, "
+        "Report Hy-6, 1965.",
+        "T. I. Fossen, Handbook of Marine Craft Hydrodynamics and Motion Control, Wiley 2011, eqs. "
+        "(7.26)-(7.30), (7.66) and example 7.2; MSS toolbox mariner.m.",
+    ),
+    table=TABLE,
+    build=build,
+    rhs=rhs,
+    channels={name: i for i, name in enumerate(STATE_NAMES)},
+    state_names=STATE_NAMES,
+    analytic=analytic,
+)

@@ -1,0 +1,288 @@
+"""Nomoto models of Fossen's Table 7.1 (section 7.2): a course-stable cargo ship and a course-unstable tanker.
+
+Yaw only, in the source's convention delta_s (> 0 turns to starboard):
+
+- second order (7.46)/(7.51), with Bech's nonlinear extension (7.55):
+  T1 T2 r_ddot + (T1 + T2) r_dot + sigma H(r) = K (delta_s + T3 delta_s_dot);
+- first order (7.49)/(7.52), with Norrbin's (7.53): T r_dot + sigma H(r) = K delta_s, T = T1 + T2 - T3 (7.48);
+
+with H(r) = n3 r^3 + n1 r (7.58)-(7.60) and sigma = sign(K). Multiplying by sigma gives Norrbin's
+normalised form |T| r_dot + n3 r^3 + n1 r = |K| delta_s of (7.59), where n1 = +1 for a course-stable and
+-1 for a course-unstable ship: with n3 = 0 and the published n1 = sigma the model is exactly Table 7.1's
+linear one (K and the T's of the tanker are negative, and sigma H(r) = r). ``order`` (1 or 2) chooses the
+model.
+
+State ``[r, q, psi, north, east]``. q = r_dot - (K T3 / (T1 T2)) delta_s removes the rudder rate from
+(7.55): q_dot = (K delta_s - (T1 + T2) r_dot - sigma H(r)) / (T1 T2), so the steering machine's delta is
+the only input. The first-order model leaves q at 0 and out of its linearisation (states [r, psi]).
+
+A Nomoto model has no surge or sway: the track is integrated at the constant approach speed along the
+heading, north_dot = U cos(psi), east_dot = U sin(psi) (no drift angle), and surge, sway, speed, heel and
+roll rate are absent from its results. At an approach speed U other than u0 the constants are scaled as
+Fossen's non-dimensional form (7.2.5) keeps K' = K L/U and T' = T U/L fixed: K U/u0, T u0/U.
+
+Sign conversion at this boundary: delta_s = -delta (RudderLab: delta > 0 turns to port). Reported in
+RudderLab's convention, the cargo ship's gain is therefore K = -0.185 1/s.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from backend.ships.params import Parameter, ParameterTable, Values
+from backend.ships.vessels.base import Built, Vessel
+
+STATE_NAMES = ("r", "q", "psi", "north", "east")
+SPEED, ORDER, K_GAIN, T1_, T2_, T3_, T_EQ, N1, N3, SIGMA = range(3, 13)
+P_SIZE = 13
+_SOURCE = "Fossen (2011) Table 7.1"
+
+
+def _p(
+    name: str, symbol: str, value: float, unit: str, desc: str, group: str, source: str = _SOURCE
+) -> Parameter:
+    return Parameter(name, symbol, value, unit, desc, source, group)
+
+
+def _table(
+    L: float,
+    u0: float,
+    dwt: float,
+    K: float,
+    T1: float,
+    T2: float,
+    T3: float,
+    steering: tuple[Parameter, ...],
+) -> ParameterTable:
+    stable = K > 0
+    return ParameterTable(
+        (
+            _p("L_pp", "L", L, "m", "Length (sets the prime scale of the rates).", "particulars"),
+            _p(
+                "U_nom",
+                "u_0",
+                u0,
+                "m/s",
+                "Speed at which K and the T's were identified; the default approach speed. The track is "
+                "integrated at the approach speed.",
+                "particulars",
+            ),
+            _p(
+                "dwt",
+                "∇",
+                dwt,
+                "t",
+                "Deadweight, as Table 7.1 prints it (not used by the dynamics).",
+                "particulars",
+            ),
+            _p(
+                "K",
+                "K",
+                K,
+                "1/s",
+                "Nomoto gain in the source's convention (delta_s > 0 to starboard); RudderLab's delta = "
+                "-delta_s, so the reported r/delta gain is -K.",
+                "nomoto",
+            ),
+            _p("T1", "T_1", T1, "s", "First time constant of (7.46).", "nomoto"),
+            _p("T2", "T_2", T2, "s", "Second time constant of (7.46).", "nomoto"),
+            _p("T3", "T_3", T3, "s", "Zero time constant of (7.46).", "nomoto"),
+            Parameter(
+                "T_eq",
+                "T",
+                T1 + T2 - T3,
+                "s",
+                "Equivalent time constant of the first-order model, T = T1 + T2 - T3 (7.48); recomputed "
+                "from T1, T2, T3 unless overridden.",
+                "Fossen (2011) eq. (7.48)",
+                "nomoto",
+                derived=lambda p: p["T1"] + p["T2"] - p["T3"],
+            ),
+            _p(
+                "order",
+                "order",
+                2.0,
+                "1",
+                "2: the second-order model (7.46)/(7.55); 1: the first-order model (7.49)/(7.53).",
+                "nomoto",
+                "Fossen (2011) section 7.2",
+            ),
+            _p(
+                "n1",
+                "n_1",
+                1.0 if stable else -1.0,
+                "1",
+                "Linear coefficient of H(r) = n3 r^3 + n1 r in Norrbin's normalisation (7.59)-(7.60): "
+                "+1 for a course-stable, -1 for a course-unstable ship. The published value makes the "
+                "model Table 7.1's linear one.",
+                "nomoto",
+                "Fossen (2011) eq. (7.60)",
+            ),
+            _p(
+                "n3",
+                "n_3",
+                0.0,
+                "s^2",
+                "Cubic coefficient of H(r) (Norrbin 7.54, Bech 7.58), r in rad/s; 0: the linear model. Table "
+                "7.1 gives none; a positive value bounds the steady turn rate of the unstable tanker.",
+                "nomoto",
+                "Fossen (2011) eq. (7.60)",
+            ),
+            *steering,
+        )
+    )
+
+
+def constants(values: Values, speed: float) -> tuple[float, float, float, float, float]:
+    """(K, T1, T2, T3, T) at ``speed``: K U/u0 and T u0/U (Fossen 7.2.5)."""
+    ratio = speed / values["U_nom"]
+    return (
+        values["K"] * ratio,
+        values["T1"] / ratio,
+        values["T2"] / ratio,
+        values["T3"] / ratio,
+        values["T_eq"] / ratio,
+    )
+
+
+def _order(values: Values) -> int:
+    order = values["order"]
+    if order not in (1.0, 2.0):
+        raise ValueError(f"order must be 1 or 2, got {order:g}")
+    return int(order)
+
+
+def lateral_states(values: Values) -> tuple[str, ...]:
+    return ("r", "psi") if _order(values) == 1 else ("r", "q", "psi")
+
+
+def build(values: Values, approach_speed: float) -> Built:
+    order = _order(values)
+    K, T1, T2, T3, T = constants(values, approach_speed)
+    if order == 2 and T1 * T2 == 0.0:
+        raise ValueError("the second-order model needs T1 T2 != 0 (use order 1)")
+    if order == 1 and T == 0.0:
+        raise ValueError("the first-order model needs T = T1 + T2 - T3 != 0")
+    P = np.zeros(P_SIZE)
+    P[0] = math.radians(values["delta_max"])
+    P[1] = math.radians(values["delta_dot_max"])
+    P[2] = 1.0 / values["T_delta"]
+    P[SPEED], P[ORDER] = approach_speed, order
+    P[K_GAIN], P[T1_], P[T2_], P[T3_], P[T_EQ] = K, T1, T2, T3, T
+    P[N1], P[N3] = values["n1"], values["n3"]
+    P[SIGMA] = 1.0 if K >= 0.0 else -1.0
+    return Built(P=P, S=np.zeros((0, 4), np.int64), x0=np.zeros(len(STATE_NAMES)))
+
+
+@njit(cache=True, nogil=True)
+def rhs(x: np.ndarray, delta: float, P: np.ndarray, S: np.ndarray, dx: np.ndarray, work: np.ndarray) -> None:
+    """Norrbin (7.53) or Bech (7.55) in the states [r, q, psi, north, east]."""
+    r, q, psi = x[0], x[1], x[2]
+    ds = -delta  # the source's rudder angle: delta_s > 0 turns to starboard
+    K = P[K_GAIN]
+    h = P[SIGMA] * (P[N3] * r * r * r + P[N1] * r)
+    if P[ORDER] == 1.0:
+        dx[0] = (K * ds - h) / P[T_EQ]
+        dx[1] = 0.0
+    else:
+        t1t2 = P[T1_] * P[T2_]
+        r_dot = q + K * P[T3_] / t1t2 * ds
+        dx[0] = r_dot
+        dx[1] = (K * ds - (P[T1_] + P[T2_]) * r_dot - h) / t1t2
+    dx[2] = r
+    dx[3] = P[SPEED] * math.cos(psi)
+    dx[4] = P[SPEED] * math.sin(psi)
+
+
+def analytic(values: Values, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """Table 7.1's transfer functions in state space (the linear part, H(r) = n1 r), delta = -delta_s:
+    order 2 in [r, q, psi], order 1 in [r, psi]."""
+    K, T1, T2, T3, T = constants(values, speed)
+    s1 = (1.0 if K >= 0.0 else -1.0) * values["n1"]
+    if _order(values) == 1:
+        return np.array([[-s1 / T, 0.0], [1.0, 0.0]]), np.array([-K / T, 0.0])
+    t1t2 = T1 * T2
+    c = K * T3 / t1t2
+    A = np.array([[0.0, 1.0, 0.0], [-s1 / t1t2, -(T1 + T2) / t1t2, 0.0], [1.0, 0.0, 0.0]])
+    B = -np.array([c, (K - (T1 + T2) * c) / t1t2, 0.0])
+    return A, B
+
+
+def _steering(delta_max: float, rate: float, source: str, note: str) -> tuple[Parameter, ...]:
+    return (
+        _p("delta_max", "δ_max", delta_max, "deg", f"Rudder angle limit. {note}", "steering", source),
+        _p("delta_dot_max", "δ̇_max", rate, "deg/s", f"Rudder rate limit. {note}", "steering", source),
+        _p("T_delta", "T_δ", 1.0, "s", f"Steering servo time constant. {note}", "steering", source),
+    )
+
+
+def _vessel(vessel_id: str, name: str, description: str, table: ParameterTable, reference: str) -> Vessel:
+    return Vessel(
+        id=vessel_id,
+        name=name,
+        description=description,
+        dof=1,
+        source="Fossen, Handbook of Marine Craft Hydrodynamics and Motion Control (2011), 7.2, Table 7.1",
+        references=(
+            reference,
+            "K. Nomoto, T. Taguchi, K. Honda and S. Hirano, On the steering qualities of ships, "
+            "Int. Shipbuilding Progress 4, 1957.",
+            "T. I. Fossen, Handbook of Marine Craft Hydrodynamics and Motion Control, Wiley 2011, "
+            "eqs. (7.46)-(7.60) and Table 7.1.",
+        ),
+        table=table,
+        build=build,
+        rhs=rhs,
+        channels={"r": 0, "psi": 2, "north": 3, "east": 4},
+        state_names=STATE_NAMES,
+        lateral_states=lateral_states,
+        analytic=analytic,
+    )
+
+
+CARGO = _vessel(
+    "nomoto_cargo",
+    "Cargo ship, Nomoto model (Fossen Table 7.1)",
+    "The Mariner class cargo ship as a course-stable Nomoto model (K = 0.185 1/s, T1 = 118 s, T2 = 7.8 s, "
+    "T3 = 18.5 s at 7.7 m/s), second or first order, with Norrbin/Bech's cubic yaw term as an option. "
+    "Yaw only: the track is run at the constant approach speed.",
+    _table(
+        161.0,
+        7.7,
+        16622.0,
+        0.185,
+        118.0,
+        7.8,
+        18.5,
+        _steering(40.0, 5.0, "fossen-ch7-vessels.md, Mariner", "The Mariner's (the same ship)."),
+    ),
+    "M. S. Chislett and J. Strom-Tejsen, Planar motion mechanism tests and full-scale steering and "
+    "manoeuvring predictions for a Mariner class vessel, 1965.",
+)
+
+TANKER = _vessel(
+    "nomoto_tanker",
+    "Fully loaded oil tanker, Nomoto model (Fossen Table 7.1)",
+    "A 350 m fully loaded tanker (389 100 dwt) as a course-unstable Nomoto model (K = -0.019 1/s, "
+    "T1 = -124.1 s, T2 = 16.4 s, T3 = 46 s at 8.1 m/s): at zero rudder a small yaw rate grows. Second or "
+    "first order, with Norrbin/Bech's cubic yaw term as an option. Yaw only.",
+    _table(
+        350.0,
+        8.1,
+        389100.0,
+        -0.019,
+        -124.1,
+        16.4,
+        46.0,
+        _steering(
+            35.0,
+            2.33,
+            "RudderLab default",
+            "Table 7.1 gives none: RudderLab's default, 35 deg and 35 to 30 deg in 28 s (IMO).",
+        ),
+    ),
+    "J. Dyne and P. Tragardh, Simulation of a large tanker, 1975.",
+)
