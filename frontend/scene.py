@@ -43,6 +43,16 @@ def hull_shape(vessel_id: str, length: float, beam: float, draught: float) -> Hu
     return HullShape(length, beam, draught, freeboard, style)
 
 
+L_OVER_B = 6.9  # a typical merchant hull, for a model that publishes no beam (a Nomoto model, the Mariner)
+B_OVER_T = 2.8
+
+
+def main_dimensions(particulars: dict[str, float]) -> tuple[float, float]:
+    """(beam, draught) from the particulars, or typical proportions of L when the model has none."""
+    beam = particulars.get("B", particulars["L_pp"] / L_OVER_B)
+    return beam, particulars.get("T", beam / B_OVER_T)
+
+
 def half_breadth(xi: np.ndarray, style: str) -> np.ndarray:
     """Deck half-breadth / (B/2) along the hull, xi = x / (L/2) in [-1 (stern), 1 (bow)]."""
     bow_start = 0.3 if style == "container" else 0.1
@@ -189,7 +199,8 @@ class ShipScene:
         self.length = 100.0
 
     def build(self, vessel_id: str, particulars: dict[str, float]) -> None:
-        shape = hull_shape(vessel_id, particulars["L_pp"], particulars["B"], particulars["T"])
+        beam, draught = main_dimensions(particulars)
+        shape = hull_shape(vessel_id, particulars["L_pp"], beam, draught)
         self.length = shape.length
         scene = self.client.scene
         verts, faces = hull_mesh(shape)

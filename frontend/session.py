@@ -334,13 +334,18 @@ class Session:
 
     def _load_vessel(self, vessel_id: str) -> None:
         detail = self.api.vessel(vessel_id)
-        particulars = {p.name: p.value for p in detail.parameters}
+        # lengths only (the hull's L_pp, B, T and the rudders' l_x, l_y): a model's prime quantities of the
+        # same name (Son & Nomoto's added-mass lever l_x) are not positions
+        particulars = {p.name: p.value for p in detail.parameters if p.unit == "m"}
         self.detail = detail
         c = self.controls
         u = detail.nominal_speed_m_s
         with self._quietly(), self.client.atomic():
             c.vessel.value = vessel_id
-            c.description.content = f"_{detail.description}_  \nL = {detail.length_m:g} m, {detail.dof} DOF"
+            c.description.content = (
+                f"_{detail.description}_  \nL = {detail.length_m:g} m, {detail.dof} DOF"
+                + ("" if detail.dof >= 4 else " (no roll: the ship stays upright)")
+            )
             c.speed.min, c.speed.max = round(0.3 * u, 1), round(1.6 * u, 1)
             c.speed.value = u
             c.max_angle.value = detail.steering.max_angle_deg
@@ -464,7 +469,12 @@ class Session:
         i = int(np.clip(np.searchsorted(run.time_s, t), 0, run.time_s.size - 1))
 
         def at(name: str) -> float:
+            """The series at the playback time; 0 for a channel the model lacks, which only the pose uses
+            (no roll DOF: the ship stays upright). The readout says so instead of showing the 0."""
             return float(np.interp(t, run.time_s, s[name])) if name in s else 0.0
+
+        def shown(name: str, fmt: str, unit: str, missing: str) -> str:
+            return f"{at(name):{fmt}}{unit}" if name in s else missing
 
         north, east = at("north_m"), at("east_m")
         psi, phi = math.radians(at("heading_deg")), math.radians(at("heel_deg"))
@@ -484,12 +494,14 @@ class Session:
             return
         with self._quietly(), self.client.atomic():
             self.scrub.value = round(t, 1)
+            no_roll = "no roll DOF in this model"
             self.readout.content = (
-                f"t = **{t:.1f} s** | heel **{at('heel_deg'):+.2f}°** | "
+                f"t = **{t:.1f} s** | heel **{shown('heel_deg', '+.2f', '°', no_roll)}** | "
                 f"heading **{at('heading_deg'):+.1f}°** | "
-                f"p {at('roll_rate_deg_s'):+.2f}°/s | r {at('yaw_rate_deg_s'):+.3f}°/s | "
-                f"U {at('speed_m_s'):.2f} m/s | "
+                f"p {shown('roll_rate_deg_s', '+.2f', '°/s', '—')} | r {at('yaw_rate_deg_s'):+.3f}°/s | "
+                f"U {shown('speed_m_s', '.2f', ' m/s', 'no surge/sway DOF')} | "
                 f"δ {at('rudder_deg'):+.1f}° (cmd {at('rudder_command_deg'):+.1f}°)"
+                + (f" | n {at('shaft_speed_rpm'):.1f} rpm" if "shaft_speed_rpm" in s else "")
             )
         if markers:
             self.plots.show(run, baseline, linear, t)

@@ -1,4 +1,9 @@
-"""POST /dynamics: the model's right-hand side for other tools' own integrators (SI, radians)."""
+"""POST /dynamics: the model's right-hand side for other tools' own integrators (SI, radians).
+
+A vessel has the states it has: a 3-DOF ship no roll rate or heel, a Nomoto model no surge or sway. A state
+the vessel does not have must not be given (other than 0); its derivative is null (absent, not zero).
+States not given are those of straight running at the approach speed (a shaft speed at its equilibrium).
+"""
 
 from __future__ import annotations
 
@@ -12,11 +17,12 @@ Finite = Annotated[float, Field(allow_inf_nan=False)]
 
 
 class State(Schema):
-    u_m_s: float = Field(
+    u_m_s: float | None = Field(
+        None,
         allow_inf_nan=False,
         gt=0.0,
         le=50.0,
-        description="Surge velocity u (body x, forward).",
+        description="Surge velocity u (body x, forward); null: the approach speed. Not for a Nomoto model.",
         json_schema_extra=unit("m/s"),
     )
     v_m_s: float = Field(
@@ -88,15 +94,31 @@ class DynamicsRequest(Schema):
     )
 
 
+_ABSENT = " Null: the model has no such state (no surge/sway in a Nomoto model, no roll in a 3-DOF one)."
+
+
 class Derivative(Schema):
-    u_dot_m_s2: float = Field(description="Surge acceleration du/dt.", json_schema_extra=unit("m/s^2"))
-    v_dot_m_s2: float = Field(description="Sway acceleration dv/dt.", json_schema_extra=unit("m/s^2"))
-    p_dot_rad_s2: float = Field(description="Roll acceleration dp/dt.", json_schema_extra=unit("rad/s^2"))
+    u_dot_m_s2: float | None = Field(
+        None, description="Surge acceleration du/dt." + _ABSENT, json_schema_extra=unit("m/s^2")
+    )
+    v_dot_m_s2: float | None = Field(
+        None, description="Sway acceleration dv/dt." + _ABSENT, json_schema_extra=unit("m/s^2")
+    )
+    p_dot_rad_s2: float | None = Field(
+        None, description="Roll acceleration dp/dt." + _ABSENT, json_schema_extra=unit("rad/s^2")
+    )
     r_dot_rad_s2: float = Field(description="Yaw acceleration dr/dt.", json_schema_extra=unit("rad/s^2"))
-    phi_dot_rad_s: float = Field(description="dphi/dt = p.", json_schema_extra=unit("rad/s"))
+    phi_dot_rad_s: float | None = Field(
+        None, description="dphi/dt = p." + _ABSENT, json_schema_extra=unit("rad/s")
+    )
     psi_dot_rad_s: float = Field(description="dpsi/dt = r cos(phi).", json_schema_extra=unit("rad/s"))
     north_dot_m_s: float = Field(description="Northward velocity of the ship.", json_schema_extra=unit("m/s"))
     east_dot_m_s: float = Field(description="Eastward velocity of the ship.", json_schema_extra=unit("m/s"))
+    other: dict[str, float] = Field(
+        default_factory=dict,
+        description="Derivatives of the vessel's other states, by state name (SI): 'n' the shaft "
+        "acceleration (1/s^2) of Son & Nomoto's container ship, 'q' of a second-order Nomoto model.",
+    )
 
 
 class Forces(Schema):

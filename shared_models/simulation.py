@@ -226,7 +226,10 @@ class SimulationRequest(Schema):
 
 
 class Series(Schema):
-    """The time histories, one value per sample (absent for a channel the vessel does not have)."""
+    """The time histories, one value per sample. A channel the vessel's model does not have is absent
+    (null), never zero-filled: heel and roll rate for a 3-DOF ship (no roll DOF), surge, sway and speed
+    for a Nomoto model (yaw only; its track is run at the constant approach speed), the shaft speed for
+    every ship without shaft dynamics."""
 
     surge_m_s: list[float] | None = Field(
         None,
@@ -243,7 +246,7 @@ class Series(Schema):
     )
     roll_rate_deg_s: list[float] | None = Field(
         None,
-        description="Roll rate p (> 0 rolling starboard side down); one value per sample.",
+        description="Roll rate p (> 0 rolling starboard side down); one value per sample. Null: no roll DOF.",
         json_schema_extra=unit("deg/s"),
     )
     yaw_rate_deg_s: list[float] | None = Field(
@@ -253,7 +256,8 @@ class Series(Schema):
     )
     heel_deg: list[float] | None = Field(
         None,
-        description="Heel (roll) angle phi (> 0 starboard side down); one value per sample.",
+        description="Heel (roll) angle phi (> 0 starboard side down); one value per sample. Null: no roll "
+        "DOF.",
         json_schema_extra=unit("deg"),
     )
     heading_deg: list[float] | None = Field(
@@ -270,6 +274,12 @@ class Series(Schema):
         None,
         description="Position east of the starting point; one value per sample.",
         json_schema_extra=unit("m"),
+    )
+    shaft_speed_rpm: list[float] | None = Field(
+        None,
+        description="Propeller shaft speed n; one value per sample. Null: the model has no shaft dynamics "
+        "(only Son & Nomoto's container ship has).",
+        json_schema_extra=unit("rpm"),
     )
     rudder_deg: list[float] = Field(
         description="Actual rudder angle delta after the steering machine (> 0 turns to port); one value "

@@ -15,7 +15,10 @@ class VesselSummary(Schema):
     nominal_speed_m_s: float = Field(
         description="Nominal (default approach) speed.", json_schema_extra=unit("m/s")
     )
-    dof: int = Field(description="Degrees of freedom of the model (4: surge, sway, roll, yaw).")
+    dof: int = Field(
+        description="Degrees of freedom of the model (4: surge, sway, roll, yaw; 3: surge, sway, yaw; 1: yaw "
+        "only, a Nomoto model). Series of the missing ones are absent from its results."
+    )
     source: str = Field(description="Where the model comes from.")
 
 

@@ -14,6 +14,7 @@ from backend.ships.params import ParameterError
 from backend.ships.vessels import UnknownVesselError, get_vessel
 from backend.ships.vessels.base import Vessel
 from shared_models import ParameterInfo, SteeringInfo, VesselDetail, VesselSummary
+from shared_models.dynamics import Derivative, DynamicsRequest, DynamicsResponse, Forces
 from shared_models.linearization import (
     Bode,
     Comparison,
@@ -106,6 +107,7 @@ _SERIES = {  # API series name -> (physics series, factor)
     "heading_deg": ("psi", _DEG),
     "north_m": ("north", 1.0),
     "east_m": ("east", 1.0),
+    "shaft_speed_rpm": ("n", 60.0),
     "rudder_deg": ("delta", _DEG),
     "rudder_command_deg": ("delta_c", _DEG),
 }
@@ -335,4 +337,71 @@ def run_linearization(req: LinearizationRequest) -> LinearizationResponse:
         comparison=comparison,
         frequency_response=FrequencyResponse(omega_rad_s=an.omega.tolist(), **bode),
         compute_ms=1e3 * (time.perf_counter() - t0),
+    )
+
+
+# --- dynamics ----------------------------------------------------------------------------------------
+
+_STATE_FIELDS = {  # API state field -> (physics state, API derivative field)
+    "u_m_s": ("u", "u_dot_m_s2"),
+    "v_m_s": ("v", "v_dot_m_s2"),
+    "p_rad_s": ("p", "p_dot_rad_s2"),
+    "r_rad_s": ("r", "r_dot_rad_s2"),
+    "phi_rad": ("phi", "phi_dot_rad_s"),
+    "psi_rad": ("psi", "psi_dot_rad_s"),
+}
+_POSITION = {"north": "north_dot_m_s", "east": "east_dot_m_s"}
+
+
+def run_dynamics(req: DynamicsRequest) -> DynamicsResponse:
+    """The right-hand side at the request's state; a state the vessel lacks is refused if given (other
+    than 0) and its derivative is null. States not given are those of straight running."""
+    vessel = vessel_for(req.vessel)
+    state: dict[str, float] = {}
+    for api_name, (name, _) in _STATE_FIELDS.items():
+        value = getattr(req.state, api_name)
+        if value is None or (api_name not in req.state.model_fields_set and value == 0.0):
+            continue
+        if name not in vessel.state_names:
+            if value == 0.0 and name != "u":
+                continue  # a frozen degree of freedom at zero is consistent with the model
+            raise errors.field_error(
+                422,
+                f"state.{api_name}",
+                f"{vessel.id} has no state {name!r}; its states: {', '.join(vessel.state_names)}",
+            )
+        state[name] = value
+    try:
+        out = simulate.evaluate(
+            vessel,
+            state,
+            req.rudder_rad,
+            approach_speed=req.approach_speed_m_s,
+            overrides=req.parameters,
+            scales=req.parameter_scale,
+        )
+    except ParameterError as err:
+        raise parameter_error(err) from None
+    except simulate.InputError as err:
+        raise errors.field_error(422, err.field, str(err)) from None
+    except (ValueError, FloatingPointError) as err:
+        raise errors.field_error(
+            422, "parameters", f"no model can be built from these parameters: {err}"
+        ) from None
+    d = out.derivative
+    named = {field: d.get(name) for name, field in [*_STATE_FIELDS.values(), *_POSITION.items()]}
+    known = {name for name, _ in _STATE_FIELDS.values()} | set(_POSITION)
+    if any(not math.isfinite(x) for x in d.values()):
+        raise errors.field_error(422, "state", "the right-hand side is not finite at this state")
+    forces = (
+        None
+        if out.forces is None
+        else Forces(X_N=out.forces[0], Y_N=out.forces[1], K_Nm=out.forces[2], N_Nm=out.forces[3])
+    )
+    return DynamicsResponse(
+        vessel=vessel.id,
+        derivative=Derivative.model_validate(
+            {**named, "other": {n: x for n, x in d.items() if n not in known}}
+        ),
+        forces=forces,
     )

@@ -310,8 +310,10 @@ def evaluate(
     overrides: Mapping[str, float] | None = None,
     scales: Mapping[str, float] | None = None,
 ) -> Derivative:
-    """dx/dt at ``state`` (names of ``vessel.state_names``; missing ones are 0) with the actual rudder
-    angle ``delta`` (rad, no steering machine) and the thrust of straight running at ``approach_speed``."""
+    """dx/dt at ``state`` (names of ``vessel.state_names``; missing ones take their straight-running value
+    at the approach speed: u the approach speed, a shaft speed its equilibrium, the rest 0) with the actual
+    rudder angle ``delta`` (rad, no steering machine) and the propulsion of straight running at
+    ``approach_speed``."""
     v = get_vessel(vessel) if isinstance(vessel, str) else vessel
     built, _, _ = _build(v, Variant(overrides or {}, scales or {}), approach_speed)
     for name, value in state.items():
@@ -321,7 +323,7 @@ def evaluate(
             raise InputError(f"state {name!r} must be finite", name)
     if not math.isfinite(delta):
         raise InputError("the rudder angle must be finite", "delta")
-    x = np.array([float(state.get(n, 0.0)) for n in v.state_names])
+    x = np.array([float(state.get(n, x0)) for n, x0 in zip(v.state_names, built.x0, strict=True)])
     dx = np.zeros_like(x)
     work = np.zeros(integrate.WORK_SIZE)
     v.rhs(x, delta, built.P, built.S, dx, work)

@@ -23,6 +23,12 @@ PLOTS: tuple[tuple[str, str, tuple[tuple[str, str], ...]], ...] = (
     ("rudder", "Rudder δ (deg, + = port)", (("rudder_deg", "δ"), ("rudder_command_deg", "δ command"))),
     ("speed", "Speed U (m/s)", (("speed_m_s", "U"),)),
 )
+# What a run without a series lacks, said plainly instead of a flat line of zeros.
+ABSENT = {
+    "heel_deg": "no roll DOF in this model",
+    "roll_rate_deg_s": "no roll DOF in this model",
+    "speed_m_s": "no surge/sway DOF in this model (yaw only: the track runs at the approach speed)",
+}
 COLORS = ("#1f77b4", "#9467bd")
 BASELINE = "#888888"
 LINEAR = "#ff7f0e"
@@ -41,6 +47,15 @@ def run_from(time_s: list[float], series: dict[str, list[float] | None]) -> Run:
     return Run(
         np.asarray(time_s, float), {k: np.asarray(v, float) for k, v in series.items() if v is not None}
     )
+
+
+def absent_note(run: Run, key: str) -> str:
+    """'' if ``run`` has plot ``key``'s main series, else the sentence saying why it has none."""
+    spec = next(p for p in PLOTS if p[0] == key)
+    name = spec[2][0][0]
+    if name in run.series:
+        return ""
+    return f"**{spec[1].split(' (')[0]}: {ABSENT.get(name, 'not in this model')}.**"
 
 
 def stride(n: int, max_points: int = MAX_POINTS) -> int:
@@ -157,8 +172,10 @@ class Plots:
     def __init__(self, gui: viser.GuiApi) -> None:
         empty = tuple(np.zeros(2) for _ in range(5))
         self.uplots: dict[str, viser.GuiUplotHandle] = {}
+        self.notes: dict[str, viser.GuiMarkdownHandle] = {}
         for key, title, spec in PLOTS:
             n = 1 + len(spec) + 3
+            self.notes[key] = gui.add_markdown("", visible=False)
             self.uplots[key] = gui.add_uplot(
                 data=tuple(np.zeros(2) for _ in range(n)) if n != 5 else empty,
                 series=_series(key),
@@ -170,6 +187,10 @@ class Plots:
 
     def show(self, current: Run, baseline: Run | None, linear: Run | None, marker_time: float | None) -> None:
         for key, handle in self.uplots.items():
+            note = absent_note(current, key)
+            if self.notes[key].content != note:
+                self.notes[key].content = note
+                self.notes[key].visible = bool(note)
             data = plot_data(current, baseline, linear, key, marker_time)
             handle.scales = scales_for(data)
             handle.data = data
