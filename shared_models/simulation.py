@@ -225,58 +225,74 @@ class SimulationRequest(Schema):
         return self
 
 
+def _absent(value: object) -> bool:
+    return value is None
+
+
 class Series(Schema):
     """The time histories, one value per sample. A channel the vessel's model does not have is absent
-    (null), never zero-filled: heel and roll rate for a 3-DOF ship (no roll DOF), surge, sway and speed
-    for a Nomoto model (yaw only; its track is run at the constant approach speed), the shaft speed for
-    every ship without shaft dynamics."""
+    (its key is left out of the JSON), never zero-filled: heel and roll rate for a 3-DOF ship (no roll
+    DOF), surge, sway and speed for a Nomoto model (yaw only; its track is run at the constant approach
+    speed), the shaft speed for every ship without shaft dynamics."""
 
     surge_m_s: list[float] | None = Field(
         None,
+        exclude_if=_absent,
         description="Surge velocity u (body x, forward); one value per sample.",
         json_schema_extra=unit("m/s"),
     )
     sway_m_s: list[float] | None = Field(
         None,
+        exclude_if=_absent,
         description="Sway velocity v (body y, > 0 to starboard); one value per sample.",
         json_schema_extra=unit("m/s"),
     )
     speed_m_s: list[float] | None = Field(
-        None, description="Speed sqrt(u^2 + v^2); one value per sample.", json_schema_extra=unit("m/s")
+        None,
+        exclude_if=_absent,
+        description="Speed sqrt(u^2 + v^2); one value per sample.",
+        json_schema_extra=unit("m/s"),
     )
     roll_rate_deg_s: list[float] | None = Field(
         None,
+        exclude_if=_absent,
         description="Roll rate p (> 0 rolling starboard side down); one value per sample. Null: no roll DOF.",
         json_schema_extra=unit("deg/s"),
     )
     yaw_rate_deg_s: list[float] | None = Field(
         None,
+        exclude_if=_absent,
         description="Yaw rate r (> 0 turning to starboard); one value per sample.",
         json_schema_extra=unit("deg/s"),
     )
     heel_deg: list[float] | None = Field(
         None,
+        exclude_if=_absent,
         description="Heel (roll) angle phi (> 0 starboard side down); one value per sample. Null: no roll "
         "DOF.",
         json_schema_extra=unit("deg"),
     )
     heading_deg: list[float] | None = Field(
         None,
+        exclude_if=_absent,
         description="Heading psi, unwrapped, 0 at t = 0 (> 0 turned to starboard); one value per sample.",
         json_schema_extra=unit("deg"),
     )
     north_m: list[float] | None = Field(
         None,
+        exclude_if=_absent,
         description="Position north of the starting point; one value per sample.",
         json_schema_extra=unit("m"),
     )
     east_m: list[float] | None = Field(
         None,
+        exclude_if=_absent,
         description="Position east of the starting point; one value per sample.",
         json_schema_extra=unit("m"),
     )
     shaft_speed_rpm: list[float] | None = Field(
         None,
+        exclude_if=_absent,
         description="Propeller shaft speed n; one value per sample. Null: the model has no shaft dynamics "
         "(only Son & Nomoto's container ship has).",
         json_schema_extra=unit("rpm"),
