@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 from collections.abc import Callable, Iterator
@@ -119,3 +120,35 @@ def test_backend_down_then_back(tmp_path: object) -> None:
         if backend is not None:
             backend.terminate()
             backend.wait(timeout=10)
+
+
+def test_three_dof_and_nomoto_vessels_say_what_they_lack(session: Session) -> None:
+    """A 3-DOF ship's heel and roll-rate plots and the readout say 'no roll DOF in this model' instead of
+    showing zeros, and the ship in 3D stays upright; a Nomoto model says it has no surge/sway."""
+    session.controls.vessel.value = "mariner"
+    wait_for(session, lambda: session.current is not None and session.current.vessel == "mariner")
+    plots = session.plots
+    assert plots.notes["heel"].visible and "no roll DOF in this model" in plots.notes["heel"].content
+    assert plots.notes["roll_rate"].visible and not plots.notes["yaw_rate"].visible
+    assert np.all(np.isnan(plots.uplots["heel"].data[1]))  # an empty curve, not a line of zeros
+    session.playback.playing = False
+    session._draw_frame(markers=True)
+    assert "no roll DOF in this model" in session.readout.content
+    assert session.scene.ship.wxyz == pytest.approx(scene_upright(session))
+    assert session.linearization is not None and session.linearization.transfer_functions.roll is None
+    assert "no roll DOF in this model" in session.linear.text.content + session.linear.note.content
+    session.controls.vessel.value = "nomoto_tanker"
+    wait_for(session, lambda: session.current is not None and session.current.vessel == "nomoto_tanker")
+    assert session.plots.notes["speed"].visible and "surge/sway" in session.plots.notes["speed"].content
+    assert "unstable" in session.linear.text.content
+
+
+def scene_upright(session: Session) -> tuple[float, ...]:
+    """The ship's orientation for its heading with zero heel."""
+    from frontend.scene import pose
+
+    run = session.current_run
+    assert run is not None
+    t = session.playback.time_s
+    psi = math.radians(float(np.interp(t, run.time_s, run.series["heading_deg"])))
+    return tuple(pose(0.0, 0.0, psi, 0.0)[1])
