@@ -29,7 +29,10 @@ class ParameterInfo(Schema):
     unit: str = Field(description="Unit of `value` ('1' for non-dimensional).")
     description: str = Field(description="What it is and how the source prints it.")
     source: str = Field(description="Table and column or row of the source.")
-    group: str = Field(description="particulars, hydrodynamic, added_mass, rudder, resistance or steering.")
+    group: str = Field(
+        description="particulars, mass, hydrodynamic, added_mass, rudder, resistance, propulsion, steering "
+        "or model (a choice of model variant, such as a Nomoto model's order)."
+    )
     derived: bool = Field(description="True if recomputed from other parameters unless overridden.")
 
 

@@ -85,11 +85,11 @@ def _table(
                 "1/s",
                 "Nomoto gain in the source's convention (delta_s > 0 to starboard); RudderLab's delta = "
                 "-delta_s, so the reported r/delta gain is -K.",
-                "nomoto",
+                "hydrodynamic",
             ),
-            _p("T1", "T_1", T1, "s", "First time constant of (7.46).", "nomoto"),
-            _p("T2", "T_2", T2, "s", "Second time constant of (7.46).", "nomoto"),
-            _p("T3", "T_3", T3, "s", "Zero time constant of (7.46).", "nomoto"),
+            _p("T1", "T_1", T1, "s", "First time constant of (7.46).", "hydrodynamic"),
+            _p("T2", "T_2", T2, "s", "Second time constant of (7.46).", "hydrodynamic"),
+            _p("T3", "T_3", T3, "s", "Zero time constant of (7.46).", "hydrodynamic"),
             Parameter(
                 "T_eq",
                 "T",
@@ -98,7 +98,7 @@ def _table(
                 "Equivalent time constant of the first-order model, T = T1 + T2 - T3 (7.48); recomputed "
                 "from T1, T2, T3 unless overridden.",
                 "Fossen (2011) eq. (7.48)",
-                "nomoto",
+                "hydrodynamic",
                 derived=lambda p: p["T1"] + p["T2"] - p["T3"],
             ),
             _p(
@@ -107,7 +107,7 @@ def _table(
                 2.0,
                 "1",
                 "2: the second-order model (7.46)/(7.55); 1: the first-order model (7.49)/(7.53).",
-                "nomoto",
+                "model",
                 "Fossen (2011) section 7.2",
             ),
             _p(
@@ -118,7 +118,7 @@ def _table(
                 "Linear coefficient of H(r) = n3 r^3 + n1 r in Norrbin's normalisation (7.59)-(7.60): "
                 "+1 for a course-stable, -1 for a course-unstable ship. The published value makes the "
                 "model Table 7.1's linear one.",
-                "nomoto",
+                "hydrodynamic",
                 "Fossen (2011) eq. (7.60)",
             ),
             _p(
@@ -128,7 +128,7 @@ def _table(
                 "s^2",
                 "Cubic coefficient of H(r) (Norrbin 7.54, Bech 7.58), r in rad/s; 0: the linear model. Table "
                 "7.1 gives none; a positive value bounds the steady turn rate of the unstable tanker.",
-                "nomoto",
+                "hydrodynamic",
                 "Fossen (2011) eq. (7.60)",
             ),
             *steering,
