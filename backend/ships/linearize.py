@@ -399,12 +399,10 @@ LIN_Z = LIN_IDX + 6  # n indices of the linear states in the vessel's state
 MAX_LINEAR = 8
 
 
-def pack_linear(
-    model: LinearModel, steering: tuple[float, float, float], vessel: Vessel | None = None
-) -> np.ndarray:
+def pack_linear(model: LinearModel, steering: tuple[float, float, float], vessel: Vessel) -> np.ndarray:
     """``P`` for :func:`linear_rhs`: steering, approach speed, where the states are in the vessel's state
     vector, A and B (row-major after the indices)."""
-    names = vessel.state_names if vessel is not None else ("u", "v", "p", "r", "phi", "psi", "north", "east")
+    names = vessel.state_names
     n = len(model.states)
     if n > MAX_LINEAR:
         raise ValueError(f"at most {MAX_LINEAR} linear states")

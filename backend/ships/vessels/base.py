@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from backend.ships.params import ParameterTable, Values
+from backend.ships.params import Parameter, ParameterTable, Values
 
 # The lateral (sway-roll-yaw) states in the order the linearisation uses; a vessel has the ones it has.
 LATERAL = ("v", "p", "r", "phi", "psi")
@@ -79,3 +80,32 @@ class Vessel:
         """Published (max angle deg, max rate deg/s, time constant s)."""
         v = self.table.published
         return v["delta_max"], v["delta_dot_max"], v["T_delta"]
+
+
+def steering_si(values: Values) -> tuple[float, float, float]:
+    """``P[0:3]`` of every vessel: (delta_max rad, delta_dot_max rad/s, servo gain 1/s) from the table's
+    steering parameters (deg, deg/s, s)."""
+    return (math.radians(values["delta_max"]), math.radians(values["delta_dot_max"]), 1.0 / values["T_delta"])
+
+
+def steering_table(
+    delta_max: float, delta_dot_max: float, time_constant: float, source: str, note: str = ""
+) -> tuple[Parameter, ...]:
+    """The three steering-machine parameters of a source that gives angle limit, rate limit and servo
+    time constant (delta_dot = (delta_c - delta) / T_delta within the limits)."""
+    tail = f" {note}" if note else ""
+    return (
+        Parameter("delta_max", "δ_max", delta_max, "deg", f"Rudder angle limit.{tail}", source, "steering"),
+        Parameter(
+            "delta_dot_max", "δ̇_max", delta_dot_max, "deg/s", f"Rudder rate limit.{tail}", source, "steering"
+        ),
+        Parameter(
+            "T_delta",
+            "T_δ",
+            time_constant,
+            "s",
+            f"Steering servo time constant: delta_dot = (delta_c - delta) / T_delta.{tail}",
+            source,
+            "steering",
+        ),
+    )

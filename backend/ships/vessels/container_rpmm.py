@@ -15,13 +15,11 @@ Table 5 gives no rudder time constant: the default servo is two pumps (4.6 deg/s
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from backend.ships import dynamics, pb_analytic, terms
 from backend.ships.params import Parameter, ParameterTable, Values
-from backend.ships.vessels.base import Built, Vessel
+from backend.ships.vessels.base import Built, Vessel, steering_si
 
 # Table 6, values x 1e-5, column by column as printed. (name, value x 1e-5)
 _TABLE6 = {
@@ -277,11 +275,6 @@ def build(values: Values, approach_speed: float) -> Built:
         approach_speed=approach_speed,
     )
     return Built(P=P, S=S, x0=dynamics.straight_running(approach_speed))
-
-
-def steering_si(values: Values) -> tuple[float, float, float]:
-    """(delta_max rad, delta_dot_max rad/s, servo gain 1/s) from the table's steering parameters."""
-    return (math.radians(values["delta_max"]), math.radians(values["delta_dot_max"]), 1.0 / values["T_delta"])
 
 
 def lateral_mass(values: Values) -> np.ndarray:

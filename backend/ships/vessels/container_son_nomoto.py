@@ -38,7 +38,7 @@ from numba import njit
 from backend.ships import terms
 from backend.ships.forces.hull import term_sum
 from backend.ships.params import Parameter, ParameterTable, Values
-from backend.ships.vessels.base import Built, Vessel
+from backend.ships.vessels.base import Built, Vessel, steering_si, steering_table
 
 _DATA = "fossen-ch7-vessels.md, Son & Nomoto"
 _SOURCE = "Fossen (2011) section 7.4.1; MSS container.m"
@@ -48,7 +48,7 @@ _RHO = 1025.0
 STATE_NAMES = ("u", "v", "p", "r", "phi", "psi", "north", "east", "n")
 
 # --- layout of P ---------------------------------------------------------------------------------------
-LENGTH, TWO_G_DISP, GM_PRIME_L = 3, 4, 5  # L (m), 2 g nabla (m^4/s^2), GM (m)
+LENGTH, TWO_G_DISP, GM_M = 3, 4, 5  # L (m), 2 g nabla (m^4/s^2), GM (m)
 M11 = 6
 MINV = 7  # 9 entries: inverse of the prime (v', p', r') mass matrix, row-major
 M_PLUS_MY, M_PLUS_MX, MX_LX = 16, 17, 18
@@ -226,18 +226,7 @@ PROPULSION = (
     _p("T_m_slow", "T_m", 18.83, "s", "Shaft time constant below n_switch.", "propulsion"),
 )
 
-STEERING = (
-    _p("delta_max", "δ_max", 10.0, "deg", "Rudder angle limit |delta_c| <= 10 deg.", "steering"),
-    _p("delta_dot_max", "δ̇_max", 5.0, "deg/s", "Rudder rate limit.", "steering"),
-    _p(
-        "T_delta",
-        "T_δ",
-        1.0,
-        "s",
-        "Steering servo time constant: delta_dot = (delta_c - delta) / 1 s.",
-        "steering",
-    ),
-)
+STEERING = steering_table(10.0, 5.0, 1.0, _DATA, "The data file: |delta_c| <= 10 deg, 5 deg/s, 1 s.")
 
 TABLE = ParameterTable((*PARTICULARS, *STEERING, *MASSES, *HULL, *RUDDER, *PROPULSION))
 _STRUCTURE = terms.term_table(TERM_NAMES).factors
@@ -245,10 +234,9 @@ _STRUCTURE = terms.term_table(TERM_NAMES).factors
 
 def prime_mass_matrix(values: Values) -> np.ndarray:
     """[m22 m32 m42; m32 m33 0; m42 0 m44] over (v', p', r'), prime."""
-    m, mx, my = values["m"], values["m_x"], values["m_y"]
-    m22, m32, m42 = m + my, -my * values["l_y"], my * values["alpha_y"]
+    my = values["m_y"]
+    m22, m32, m42 = values["m"] + my, -my * values["l_y"], my * values["alpha_y"]
     m33, m44 = values["I_x"] + values["J_x"], values["I_z"] + values["J_z"]
-    del mx
     return np.array([[m22, m32, m42], [m32, m33, 0.0], [m42, 0.0, m44]])
 
 
@@ -274,12 +262,10 @@ def equilibrium_shaft_speed(values: Values, speed: float) -> float:
 
 def build(values: Values, approach_speed: float) -> Built:
     P = np.zeros(COEF0 + 4 * _STRUCTURE.shape[0])
-    P[0] = math.radians(values["delta_max"])
-    P[1] = math.radians(values["delta_dot_max"])
-    P[2] = 1.0 / values["T_delta"]
+    P[0:3] = steering_si(values)
     P[LENGTH] = values["L_pp"]
     P[TWO_G_DISP] = 2.0 * values["g"] * values["displacement"]
-    P[GM_PRIME_L] = values["GM"]
+    P[GM_M] = values["GM"]
     P[M11] = values["m"] + values["m_x"]
     P[MINV : MINV + 9] = np.linalg.inv(prime_mass_matrix(values)).ravel()
     P[M_PLUS_MY] = values["m"] + values["m_y"]
@@ -340,7 +326,7 @@ def rhs(x: np.ndarray, delta: float, P: np.ndarray, S: np.ndarray, dx: np.ndarra
     acc[:] = 0.0
     term_sum(f, S, P[COEF0:], acc)
     w_prime = P[TWO_G_DISP] / (L * L * U * U)
-    gm_prime = P[GM_PRIME_L] / L
+    gm_prime = P[GM_M] / L
     cos_d = math.cos(ds)
     X = acc[0] + (1.0 - P[THRUST_DEDUCTION]) * thrust + c_rx * f_n * math.sin(ds) + P[M_PLUS_MY] * vp * rp
     Y = acc[1] + (1.0 + a_h) * f_n * cos_d - P[M_PLUS_MX] * up * rp

@@ -29,7 +29,7 @@ from numba import njit
 from backend.ships import terms
 from backend.ships.forces.hull import term_sum
 from backend.ships.params import Parameter, ParameterTable, Values
-from backend.ships.vessels.base import Built, Vessel
+from backend.ships.vessels.base import Built, Vessel, steering_si, steering_table
 
 _DATA = "fossen-ch7-vessels.md, Mariner"
 STATE_NAMES = ("u", "v", "r", "psi", "north", "east")
@@ -60,18 +60,7 @@ PARTICULARS = (
     _p("x_G", "x'_G", -0.023, "1", "x coordinate of the CG (prime, / L).", "mass"),
 )
 
-STEERING = (
-    _p("delta_max", "δ_max", 40.0, "deg", "Rudder angle limit.", "steering"),
-    _p("delta_dot_max", "δ̇_max", 5.0, "deg/s", "Rudder rate limit.", "steering"),
-    _p(
-        "T_delta",
-        "T_δ",
-        1.0,
-        "s",
-        "Steering servo time constant: delta_dot = (delta_c - delta) / 1 s.",
-        "steering",
-    ),
-)
+STEERING = steering_table(40.0, 5.0, 1.0, _DATA, "The data file: |delta_c| <= 40 deg, 5 deg/s, 1 s.")
 
 # Prime coefficients x 1e-5, as printed in the data file.
 _COEFFICIENTS = """X_udot -42; X_u -184; X_uu -110; X_uuu -215; X_vv -899; X_rr 18; X_dd -95; X_udd -190;
@@ -148,9 +137,7 @@ def _surge_force(values: Values, speed: float) -> float:
 
 def build(values: Values, approach_speed: float) -> Built:
     P = np.zeros(COEF0 + _TABLE.n_coefficients)
-    P[0] = math.radians(values["delta_max"])
-    P[1] = math.radians(values["delta_dot_max"])
-    P[2] = 1.0 / values["T_delta"]
+    P[0:3] = steering_si(values)
     L = values["L_pp"]
     P[LENGTH], P[U0] = L, values["U_nom"]
     P[M11] = values["m"] - values["X_udot"]

@@ -33,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from backend.ships.params import Parameter, ParameterTable, Values
-from backend.ships.vessels.base import Built, Vessel
+from backend.ships.vessels.base import Built, Vessel, steering_si, steering_table
 
 STATE_NAMES = ("r", "q", "psi", "north", "east")
 SPEED, ORDER, K_GAIN, T1_, T2_, T3_, T_EQ, N1, N3, SIGMA = range(3, 13)
@@ -167,9 +167,7 @@ def build(values: Values, approach_speed: float) -> Built:
     if order == 1 and T == 0.0:
         raise ValueError("the first-order model needs T = T1 + T2 - T3 != 0")
     P = np.zeros(P_SIZE)
-    P[0] = math.radians(values["delta_max"])
-    P[1] = math.radians(values["delta_dot_max"])
-    P[2] = 1.0 / values["T_delta"]
+    P[0:3] = steering_si(values)
     P[SPEED], P[ORDER] = approach_speed, order
     P[K_GAIN], P[T1_], P[T2_], P[T3_], P[T_EQ] = K, T1, T2, T3, T
     P[N1], P[N3] = values["n1"], values["n3"]
@@ -211,14 +209,6 @@ def analytic(values: Values, speed: float) -> tuple[np.ndarray, np.ndarray]:
     return A, B
 
 
-def _steering(delta_max: float, rate: float, source: str, note: str) -> tuple[Parameter, ...]:
-    return (
-        _p("delta_max", "δ_max", delta_max, "deg", f"Rudder angle limit. {note}", "steering", source),
-        _p("delta_dot_max", "δ̇_max", rate, "deg/s", f"Rudder rate limit. {note}", "steering", source),
-        _p("T_delta", "T_δ", 1.0, "s", f"Steering servo time constant. {note}", "steering", source),
-    )
-
-
 def _vessel(vessel_id: str, name: str, description: str, table: ParameterTable, reference: str) -> Vessel:
     return Vessel(
         id=vessel_id,
@@ -257,7 +247,7 @@ CARGO = _vessel(
         118.0,
         7.8,
         18.5,
-        _steering(40.0, 5.0, "fossen-ch7-vessels.md, Mariner", "The Mariner's (the same ship)."),
+        steering_table(40.0, 5.0, 1.0, "fossen-ch7-vessels.md, Mariner", "The Mariner's (the same ship)."),
     ),
     "M. S. Chislett and J. Strom-Tejsen, Planar motion mechanism tests and full-scale steering and "
     "manoeuvring predictions for a Mariner class vessel, 1965.",
@@ -277,9 +267,10 @@ TANKER = _vessel(
         -124.1,
         16.4,
         46.0,
-        _steering(
+        steering_table(
             35.0,
             2.33,
+            1.0,
             "RudderLab default",
             "Table 7.1 gives none: RudderLab's default, 35 deg and 35 to 30 deg in 28 s (IMO).",
         ),
