@@ -9,9 +9,11 @@ import numpy as np
 import viser
 import viser.uplot as up
 
+from frontend.panels.plots import y_range
 from shared_models.linearization import Bode, LinearizationResponse
 
 NO_ROLL = "no roll DOF in this model"
+BODE_X = {"x": up.Scale(time=False, distr=3, log=10)}
 
 
 def _bode_or_gap(bode: Bode | None, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -82,8 +84,13 @@ class LinearPanel:
         w = np.asarray(fr.omega_rad_s)
         roll_mag, roll_phase = _bode_or_gap(fr.roll, w.size)
         self.note.content = "" if fr.roll is not None else f"_Bode δ→φ: {NO_ROLL}; δ→ψ only._"
-        self.magnitude.data = (w, roll_mag, np.asarray(fr.heading.magnitude_db))
-        self.phase.data = (w, roll_phase, np.asarray(fr.heading.phase_deg))
+        for handle, data in (
+            (self.magnitude, (w, roll_mag, np.asarray(fr.heading.magnitude_db))),
+            (self.phase, (w, roll_phase, np.asarray(fr.heading.phase_deg))),
+        ):
+            # uPlot's own y auto-range turns an all-NaN curve (no roll DOF) into an empty chart
+            handle.scales = {**BODE_X, "y": up.Scale(auto=False, range=y_range(data))}
+            handle.data = data
 
 
 def build(gui: viser.GuiApi) -> LinearPanel:
@@ -94,7 +101,7 @@ def build(gui: viser.GuiApi) -> LinearPanel:
         up.Series(label="δ→φ", stroke="#1f77b4", width=2),
         up.Series(label="δ→ψ", stroke="#2ca02c", width=2),
     )
-    scales = {"x": up.Scale(time=False, distr=3, log=10)}
+    scales = BODE_X
     zeros = (np.array([1e-3, 10.0]), np.zeros(2), np.zeros(2))
     magnitude = gui.add_uplot(
         data=zeros, series=series, scales=scales, title="Bode magnitude (dB, per rad)", aspect=2.0
