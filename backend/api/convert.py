@@ -15,6 +15,7 @@ from backend.ships.params import ParameterError
 from backend.ships.vessels import UnknownVesselError, get_vessel
 from backend.ships.vessels.base import Vessel
 from shared_models import ParameterInfo, SteeringInfo, VesselDetail, VesselSummary
+from shared_models.dynamics import Derivative, DynamicsRequest, DynamicsResponse, Forces
 from shared_models.linearization import (
     Bode,
     Comparison,
@@ -132,6 +133,7 @@ _SERIES = {  # API series name -> (physics series, factor)
     "heading_deg": ("psi", _DEG),
     "north_m": ("north", 1.0),
     "east_m": ("east", 1.0),
+    "shaft_speed_rpm": ("n", 60.0),
     "rudder_deg": ("delta", _DEG),
     "rudder_command_deg": ("delta_c", _DEG),
 }
@@ -514,10 +516,11 @@ def run_linearization(req: LinearizationRequest) -> LinearizationResponse:
         raise parameter_error(err) from None
     except (ValueError, np.linalg.LinAlgError, FloatingPointError) as err:
         raise errors.field_error(422, "parameters", f"no linear model for these parameters: {err}") from None
-    A, B = an.model.A, an.model.B.reshape(5, 1)
+    n = len(an.states)
+    A, B = an.model.A, an.model.B.reshape(n, 1)
     comparison = None
     if other is not None:
-        oA, oB = other.A, other.B.reshape(5, 1)
+        oA, oB = other.A, other.B.reshape(n, 1)
         scale = max(float(np.max(np.abs(oA))), float(np.max(np.abs(oB))), 1e-300)
         comparison = Comparison(
             other_method=other_method,
@@ -536,7 +539,7 @@ def run_linearization(req: LinearizationRequest) -> LinearizationResponse:
         vessel=vessel.id,
         speed_m_s=speed,
         method=req.method,
-        states=list(linearize.LATERAL),
+        states=list(an.states),
         inputs=["delta"],
         units="SI, rad",
         A=A.tolist(),
@@ -552,13 +555,22 @@ def run_linearization(req: LinearizationRequest) -> LinearizationResponse:
             period_formula_s=an.roll_period_formula,
         ),
         transfer_functions=TransferFunctions(**{k: _tf(tf) for k, tf in an.transfer_functions.items()}),
-        nomoto=None if nm is None else NomotoOut(K_1_s=nm.K, T1_s=nm.T1, T2_s=nm.T2, T3_s=nm.T3, T_s=nm.T),
+        nomoto=None
+        if nm is None
+        else NomotoOut(
+            order=nm.order,
+            K_1_s=nm.K,
+            T1_s=nm.T1,
+            T2_s=nm.T2 if nm.order == 2 else None,
+            T3_s=nm.T3 if nm.order == 2 else None,
+            T_s=nm.T,
+        ),
         pivot_point_m=an.pivot_point,
         pivot_point_decoupled_m=an.pivot_point_decoupled,
         pivot_point_coupled_m=an.pivot_point_coupled,
         decoupled=Decoupled(
-            roll=_subsystem(["p", "phi"], an.roll_subsystem),
-            sway_yaw=_subsystem(["v", "r", "psi"], an.sway_yaw_subsystem),
+            roll=None if an.roll_subsystem is None else _subsystem(["p", "phi"], an.roll_subsystem),
+            sway_yaw=_subsystem(list(an.sway_yaw_states), an.sway_yaw_subsystem),
         ),
         comparison=comparison,
         frequency_response=FrequencyResponse(omega_rad_s=an.omega.tolist(), **bode),
@@ -717,4 +729,71 @@ def sensitivity_options(
             sync_max_steps=settings.sync_max_steps,
             max_pending_jobs=max_pending_jobs,
         ),
+    )
+
+
+# --- dynamics ----------------------------------------------------------------------------------------
+
+_STATE_FIELDS = {  # API state field -> (physics state, API derivative field)
+    "u_m_s": ("u", "u_dot_m_s2"),
+    "v_m_s": ("v", "v_dot_m_s2"),
+    "p_rad_s": ("p", "p_dot_rad_s2"),
+    "r_rad_s": ("r", "r_dot_rad_s2"),
+    "phi_rad": ("phi", "phi_dot_rad_s"),
+    "psi_rad": ("psi", "psi_dot_rad_s"),
+}
+_POSITION = {"north": "north_dot_m_s", "east": "east_dot_m_s"}
+
+
+def run_dynamics(req: DynamicsRequest) -> DynamicsResponse:
+    """The right-hand side at the request's state; a state the vessel lacks is refused if given (other
+    than 0) and its derivative is null. States not given are those of straight running."""
+    vessel = vessel_for(req.vessel)
+    state: dict[str, float] = {}
+    for api_name, (name, _) in _STATE_FIELDS.items():
+        value = getattr(req.state, api_name)
+        if value is None or (api_name not in req.state.model_fields_set and value == 0.0):
+            continue
+        if name not in vessel.state_names:
+            if value == 0.0 and name != "u":
+                continue  # a frozen degree of freedom at zero is consistent with the model
+            raise errors.field_error(
+                422,
+                f"state.{api_name}",
+                f"{vessel.id} has no state {name!r}; its states: {', '.join(vessel.state_names)}",
+            )
+        state[name] = value
+    try:
+        out = simulate.evaluate(
+            vessel,
+            state,
+            req.rudder_rad,
+            approach_speed=req.approach_speed_m_s,
+            overrides=req.parameters,
+            scales=req.parameter_scale,
+        )
+    except ParameterError as err:
+        raise parameter_error(err) from None
+    except simulate.InputError as err:
+        raise errors.field_error(422, err.field, str(err)) from None
+    except (ValueError, FloatingPointError) as err:
+        raise errors.field_error(
+            422, "parameters", f"no model can be built from these parameters: {err}"
+        ) from None
+    d = out.derivative
+    named = {field: d.get(name) for name, field in [*_STATE_FIELDS.values(), *_POSITION.items()]}
+    known = {name for name, _ in _STATE_FIELDS.values()} | set(_POSITION)
+    if any(not math.isfinite(x) for x in d.values()):
+        raise errors.field_error(422, "state", "the right-hand side is not finite at this state")
+    forces = (
+        None
+        if out.forces is None
+        else Forces(X_N=out.forces[0], Y_N=out.forces[1], K_Nm=out.forces[2], N_Nm=out.forces[3])
+    )
+    return DynamicsResponse(
+        vessel=vessel.id,
+        derivative=Derivative.model_validate(
+            {**named, "other": {n: x for n, x in d.items() if n not in known}}
+        ),
+        forces=forces,
     )

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from backend.ships.params import ParameterTable, Values
+from backend.ships.params import Parameter, ParameterTable, Values
+
+# The lateral (sway-roll-yaw) states in the order the linearisation uses; a vessel has the ones it has.
+LATERAL = ("v", "p", "r", "phi", "psi")
 
 
 @dataclass(frozen=True)
@@ -27,8 +31,15 @@ class Vessel:
 
     ``build(values, approach_speed)`` turns resolved parameter values (units of the table) into a
     :class:`Built`; ``rhs`` is the family's compiled right-hand side ``rhs(x, delta, P, S, dx)``;
-    ``channels`` maps the standard series names (``u v p r phi psi north east``) to state indices;
-    a channel a vessel does not have (roll for a 3-DOF model) is simply absent.
+    ``channels`` maps the standard series names (``u v p r phi psi north east``, and ``n`` for a shaft
+    speed) to state indices; a channel a vessel does not have (roll for a 3-DOF model) is simply absent.
+
+    For the linearisation (``linearize.py``): ``lateral_states(values)`` names the states of the linear
+    model (default: the :data:`LATERAL` states the vessel has, in that order; a model with a state of its
+    own, such as the second-order Nomoto model's, says so here); ``lateral_mass(values)`` is the
+    dimensional mass matrix over the lateral states that have a force equation (v, p, r, in that order),
+    needed to recover force-level derivatives of a model with roll; ``analytic(values, speed)`` is the
+    source's closed-form or published linear model ``(A, B)`` in the ``lateral_states`` order.
     """
 
     id: str
@@ -47,6 +58,15 @@ class Vessel:
     )
     heel_limit_deg: float = 60.0
     notes: tuple[str, ...] = field(default_factory=tuple)
+    lateral_states: Callable[[Values], tuple[str, ...]] | None = None
+    lateral_mass: Callable[[Values], np.ndarray] | None = None
+    analytic: Callable[[Values, float], tuple[np.ndarray, np.ndarray]] | None = None
+
+    def lateral(self, values: Values) -> tuple[str, ...]:
+        """The states of the linear model for these parameter values."""
+        if self.lateral_states is not None:
+            return self.lateral_states(values)
+        return tuple(n for n in LATERAL if n in self.channels)
 
     @property
     def length(self) -> float:
@@ -60,3 +80,32 @@ class Vessel:
         """Published (max angle deg, max rate deg/s, time constant s)."""
         v = self.table.published
         return v["delta_max"], v["delta_dot_max"], v["T_delta"]
+
+
+def steering_si(values: Values) -> tuple[float, float, float]:
+    """``P[0:3]`` of every vessel: (delta_max rad, delta_dot_max rad/s, servo gain 1/s) from the table's
+    steering parameters (deg, deg/s, s)."""
+    return (math.radians(values["delta_max"]), math.radians(values["delta_dot_max"]), 1.0 / values["T_delta"])
+
+
+def steering_table(
+    delta_max: float, delta_dot_max: float, time_constant: float, source: str, note: str = ""
+) -> tuple[Parameter, ...]:
+    """The three steering-machine parameters of a source that gives angle limit, rate limit and servo
+    time constant (delta_dot = (delta_c - delta) / T_delta within the limits)."""
+    tail = f" {note}" if note else ""
+    return (
+        Parameter("delta_max", "δ_max", delta_max, "deg", f"Rudder angle limit.{tail}", source, "steering"),
+        Parameter(
+            "delta_dot_max", "δ̇_max", delta_dot_max, "deg/s", f"Rudder rate limit.{tail}", source, "steering"
+        ),
+        Parameter(
+            "T_delta",
+            "T_δ",
+            time_constant,
+            "s",
+            f"Steering servo time constant: delta_dot = (delta_c - delta) / T_delta.{tail}",
+            source,
+            "steering",
+        ),
+    )
