@@ -10,6 +10,7 @@ import httpx
 from shared_models import VesselDetail, VesselSummary
 from shared_models.linearization import LinearizationRequest, LinearizationResponse
 from shared_models.manoeuvres import ManoeuvreRequest, ManoeuvreResponse, ReportRequest, ReportResponse
+from shared_models.sensitivity import SensitivityJob, SensitivityRequest, SensitivityResponse
 from shared_models.simulation import SimulationRequest, SimulationResponse
 
 
@@ -75,3 +76,18 @@ class RudderLabClient:
     def report(self, request: ReportRequest) -> ReportResponse:
         body = request.model_dump(mode="json", exclude_none=True)
         return ReportResponse.model_validate_json(self._request("POST", "/manoeuvres/report", body).content)
+
+    def sensitivity(self, request: SensitivityRequest) -> SensitivityResponse | SensitivityJob:
+        """A small study's answer (200), or the job (202) a large one or ``mode="job"`` becomes."""
+        body = request.model_dump(mode="json", exclude_none=True)
+        resp = self._request("POST", "/sensitivity", body)
+        if resp.status_code == 202:
+            return SensitivityJob.model_validate_json(resp.content)
+        return SensitivityResponse.model_validate_json(resp.content)
+
+    def sensitivity_job(self, job_id: str, rows_from: int = 0) -> SensitivityJob:
+        resp = self._request("GET", f"/sensitivity/{job_id}?rows_from={rows_from}")
+        return SensitivityJob.model_validate_json(resp.content)
+
+    def cancel_sensitivity(self, job_id: str) -> SensitivityJob:
+        return SensitivityJob.model_validate_json(self._request("DELETE", f"/sensitivity/{job_id}").content)

@@ -25,12 +25,14 @@ from frontend.panels import controls as controls_panel
 from frontend.panels import linear as linear_panel
 from frontend.panels import manoeuvres as manoeuvres_panel
 from frontend.panels import parameters as parameters_panel
+from frontend.panels import sensitivity as sensitivity_panel
 from frontend.panels.plots import Plots, Run, run_from, stride
 from frontend.scene import ShipScene
 from frontend.state import ParameterEdit, Playback, Settings, SettingsError, to_request
 from shared_models import VesselDetail, VesselSummary
 from shared_models.linearization import LinearizationRequest, LinearizationResponse
 from shared_models.manoeuvres import ManoeuvreResponse, ReportRequest, ReportResponse
+from shared_models.sensitivity import SensitivityJob, SensitivityResponse
 from shared_models.simulation import SimulationResponse
 
 DEBOUNCE_S = 0.05  # coalesce a burst of slider updates (the browser sends one per ~50 ms)
@@ -106,6 +108,13 @@ class Session:
         self.manoeuvre: ManoeuvreResponse | None = None
         self.report: ReportResponse | None = None
         self._manoeuvre_busy = threading.Lock()
+        with tabs.add_tab("Sensitivity", viser.Icon.CHART_BAR):
+            self.sensitivity = sensitivity_panel.build(gui)
+        self.study: SensitivityResponse | None = None
+        self.study_progress: list[float] = []  # progress values seen while the last study ran (tests)
+        self._study_bars: list[tuple[str, list[float]]] = []
+        self._study_job: str | None = None
+        self._study_busy = threading.Lock()
         self.scene = ShipScene(client)
         self._wire()
         self._worker = threading.Thread(
@@ -224,6 +233,31 @@ class Session:
         @m.report.on_click
         def _(_: viser.GuiEvent) -> None:
             self._start_manoeuvre(report=True)
+
+        sp = self.sensitivity
+
+        @sp.run.on_click
+        def _(_: viser.GuiEvent) -> None:
+            self._start_study()
+
+        @sp.cancel.on_click
+        def _(_: viser.GuiEvent) -> None:
+            job = self._study_job
+            if job is not None:
+                with contextlib.suppress(ApiError):
+                    self.api.cancel_sensitivity(job)
+
+        @sp.test.on_update
+        def _(_: viser.GuiEvent) -> None:
+            if self.study is not None:
+                self._study_bars = sp.show(self.study, sp.selected_test())
+
+        for i, group in enumerate(sp.bars):
+
+            def clicked(event: viser.GuiEvent, i: int = i) -> None:
+                self._load_bar(i, str(sp.bars[i].value))
+
+            group.on_click(clicked)
 
         @self.play.on_click
         def _(_: viser.GuiEvent) -> None:
@@ -505,6 +539,88 @@ class Session:
             self._manoeuvre_busy.release()
             with self.changed:
                 self.changed.notify_all()
+
+    # --- sensitivity ----------------------------------------------------------------------------------
+
+    def _start_study(self) -> None:
+        if not self._study_busy.acquire(blocking=False):
+            return
+        threading.Thread(
+            target=self._study_job_run, name=f"rudderlab-study-{self.client_id}", daemon=True
+        ).start()
+
+    def _study_job_run(self) -> None:
+        sp = self.sensitivity
+        try:
+            changes = sensitivity_panel.parse_changes(sp.changes.value)
+            sp.busy(True)
+            sp.text.content = "_Running the study…_"
+            self.study_progress = []
+            answer = self.api.sensitivity(sensitivity_panel.request_for(self._read(), changes))
+            while isinstance(answer, SensitivityJob) and answer.status in ("queued", "running"):
+                self._study_job = answer.job_id
+                sp.progress.value = 100.0 * answer.progress
+                self.study_progress.append(answer.progress)
+                sp.text.content = f"_Running: {answer.runs_done} of {answer.runs} runs…_"
+                self._closed.wait(0.2)
+                answer = self.api.sensitivity_job(answer.job_id, rows_from=answer.rows_total)
+            if isinstance(answer, SensitivityJob):  # finished: fetch every row once
+                answer = self.api.sensitivity_job(answer.job_id)
+                self.study_progress.append(answer.progress)
+                if answer.status != "done":
+                    sp.text.content = f"⚠ Study {answer.status}" + (
+                        f": {answer.message}" if answer.message else ""
+                    )
+                    return
+            self.study = answer
+            self._study_bars = sp.show(answer, sp.selected_test())
+        except sensitivity_panel.ChangesError as err:
+            sp.text.content = f"⚠ {err}"
+            self._notify_error("Check the changes", str(err))
+        except ApiError as err:
+            sp.text.content = f"⚠ {err}"
+            self._notify_error("The study failed", str(err))
+        except (ValidationError, SettingsError) as err:
+            self._notify_error("Check the study settings", error_text(err))
+        except Exception as err:  # the dashboard must never die with a tab open
+            self._notify_error("Unexpected error", f"{type(err).__name__}: {err}")
+        finally:
+            self._study_job = None
+            sp.busy(False)
+            self._study_busy.release()
+            with self.changed:
+                self.changed.notify_all()
+
+    def _load_bar(self, i: int, label: str) -> None:
+        """A click on bar ``label`` of row ``i``: that parameter change, under the study's test, becomes
+        the what-if run of the Run tab."""
+        if i >= len(self._study_bars) or self.study is None:
+            return
+        name, changes = self._study_bars[i]
+        options = list(self.sensitivity.bars[i].options)
+        if label not in options:
+            return
+        change = changes[options.index(label)]
+        settings = sensitivity_panel.what_if(self.settings, self.sensitivity.selected_test(), name, change)
+        c, p = self.controls, self.params
+        with self._quietly():
+            c.kind.value = settings.kind
+            c.angle.value = settings.angle_deg
+            c.start.value = settings.start_s
+            c.duration.value = settings.duration_s
+            c.period_start.value = settings.period_start_s
+            c.period_end.value = settings.period_end_s
+            c.show_fields_for(settings.kind)
+            label_of = {v: k for k, v in p.by_label.items()}
+            if name in label_of:
+                p.choice.value = label_of[name]
+                p.percent.value = change
+        self.settings = settings
+        p.show(settings)
+        self._notify(
+            "What-if loaded", f"{name} {change:+g} % under the {settings.kind} test", auto_close_seconds=4
+        )
+        self.request_run(settings)
 
     def _play(self, run: Run, end_s: float) -> None:
         """Show ``run`` as the current time history (3D view, plots) from its start."""

@@ -159,15 +159,17 @@ def test_evaluate_dynamics_fossen_vessels(client: httpx.Client) -> None:
 def test_adding_the_vessels_needed_no_route_and_no_per_vessel_code(api_url: str) -> None:
     """The same routes as for the P&B ships, and no layer above the physics names a new vessel."""
     paths = set(httpx.get(f"{api_url}/openapi.json").json()["paths"])
-    assert paths == {
-        "/api/v1/health",
-        "/api/v1/vessels",
-        "/api/v1/vessels/{vessel_id}",
-        "/api/v1/simulations",
-        "/api/v1/simulations/batch",
-        "/api/v1/linearizations",
-        "/api/v1/dynamics",
+    # one route per resource; none is per vessel (the vessel is a field or a path parameter)
+    assert {p.split("/")[3] for p in paths} == {
+        "health",
+        "vessels",
+        "simulations",
+        "linearizations",
+        "dynamics",
+        "manoeuvres",
+        "sensitivity",
     }
+    assert not any(v in p for p in paths for v in (*NEW, "container_rpmm", "naval_vessel"))
     for layer in (
         "backend/api",
         "frontend",

@@ -30,8 +30,9 @@ def test_turning_circle_equals_the_physics_core(client: httpx.Client) -> None:
     assert [h["heading_change_deg"] for h in m["heading_marks"]] == pytest.approx([90, 180, 270, 360])
     assert got["rudder_deg"] == pytest.approx(35.0) and got["execute_s"] == 10.0
     assert len(got["time_s"]) == len(got["series"]["heading_deg"]) == len(got["series"]["north_m"])
-    # the heading at the end: two full turns to starboard (heading increasing)
-    assert got["series"]["heading_deg"][-1] == pytest.approx(720.0, abs=2.0)
+    # the run ends after whole turns to starboard (heading increasing), at least two
+    turns = got["series"]["heading_deg"][-1] / 360.0
+    assert turns >= 2 - 1e-3 and turns == pytest.approx(round(turns), abs=0.01)
     names = [c["name"] for c in got["criteria"]]
     assert names == ["advance", "tactical diameter"]
     td = got["criteria"][1]

@@ -11,7 +11,7 @@ import pytest
 
 from backend.ships import commands, simulate
 from backend.ships.manoeuvres import ManoeuvreError, Report, Setup, runs, standard_report
-from backend.ships.vessels import get_vessel
+from backend.ships.vessels import VESSELS, get_vessel
 
 DEG = math.pi / 180.0
 
@@ -129,3 +129,49 @@ def test_bad_settings_name_the_field() -> None:
     with pytest.raises(ManoeuvreError) as err:
         runs.spiral(setup, hold=3000.0)
     assert err.value.field == "hold"
+
+
+@pytest.mark.parametrize("vessel", sorted(VESSELS))
+def test_every_vessel_has_a_standard_report(vessel: str) -> None:
+    """A vessel is data plus force functions: the manoeuvres run on each without per-vessel code."""
+    rep = report(vessel)
+    assert len(rep.criteria) == 6
+    for side in ("port", "starboard"):
+        tc = by(rep, "turning_circle", side)
+        assert tc.turning is not None and tc.turning.tactical_diameter is not None, tc.messages
+        assert tc.turning.side == (-1.0 if side == "port" else 1.0)  # port: heading decreasing
+        zig = by(rep, "zigzag", side, 10)
+        assert zig.zigzag is not None
+        if vessel == "nomoto_tanker":  # course unstable: 10 deg of rudder cannot check the second swing
+            assert len(zig.zigzag.overshoots) < 2 and any("overshoots" in m for m in zig.messages)
+        else:
+            assert len(zig.zigzag.overshoots) >= 2
+
+
+def test_nomoto_turning_circle_is_the_closed_form() -> None:
+    """A first-order Nomoto ship at constant speed U turns at r = K delta: diameter 2 U / (K delta)."""
+    v = get_vessel("nomoto_cargo")
+    setup = Setup(v, overrides={"order": 1.0})
+    tm = runs.turning_circle(setup, "starboard", rudder=10 * DEG).turning
+    assert tm is not None and tm.steady_diameter is not None
+    K = v.table.published["K"]
+    expected = 2 * v.nominal_speed / (abs(K) * 10 * DEG)
+    assert tm.steady_diameter == pytest.approx(expected, rel=1e-3)
+    assert tm.speed_loss == pytest.approx(0.0, abs=1e-4)  # the speed along the sampled track
+
+
+def test_unstable_tanker_spiral_has_a_loop() -> None:
+    """With the cubic term n3 r^3 the course-unstable tanker (n1 = -1) has steady turns K delta = n3 r^3 - r,
+    which fold at r_f = 1/sqrt(3 n3), |K| delta_f = (2/3) r_f: for |delta| < delta_f it stays on the turn it
+    came from. n3 is chosen for delta_f = 3.5 deg, so the spiral's loop holds 0, +-1 and +-2 deg but not
+    +-5 deg; the course-stable cargo ship has no loop."""
+    v = get_vessel("nomoto_tanker")
+    K = abs(v.table.published["K"])
+    r_f = 1.5 * K * 3.5 * DEG
+    angles = tuple(a * DEG for a in (10.0, 5.0, 2.0, 1.0, 0.0))
+    tanker = runs.spiral(Setup(v, overrides={"n3": 1.0 / (3.0 * r_f**2)}), angles, hold=400.0)
+    assert tanker.hysteresis is not None
+    assert sorted(round(d / DEG, 6) for d in tanker.hysteresis.loop_rudder) == [-2.0, -1.0, 0.0, 1.0, 2.0]
+    assert tanker.hysteresis.width == pytest.approx(4 * DEG)
+    cargo = runs.spiral(Setup(get_vessel("nomoto_cargo")), angles, hold=400.0)
+    assert cargo.hysteresis is not None and cargo.hysteresis.loop_rudder == ()

@@ -21,7 +21,9 @@ KINDS = ("turning_circle", "zigzag", "initial_turning", "pullout", "spiral")
 TURNING_RUDDER_DEG = 35.0  # MSC.137(76): 35 deg or the maximum rudder angle permissible at the test speed
 PULLOUT_RUDDER_DEG = 20.0
 SPIRAL_ANGLES_DEG = (25.0, 20.0, 15.0, 10.0, 5.0, 3.0, 1.0, 0.0)  # one side; mirrored and swept back
-TURNS_FOR_STEADY = 2.0  # a turning circle runs to 720 deg so the second turn gives the steady values
+TURNS_FOR_STEADY = 2.0  # a turning circle runs at least to 720 deg; the last turn gives the steady values
+MAX_TURNS = 8  # ... and at most this many turns, until the turn's mean yaw rate is steady
+STEADY_TOLERANCE = 1e-3  # relative change of the mean yaw rate between the last two turns
 MAX_DURATION = 7200.0  # s, the longest run a manoeuvre may take (as a simulation request)
 MIN_HOLD = 10.0  # s, the shortest hold of a pull-out or spiral step
 MIN_SPEED = 0.1  # m/s, the slowest approach
@@ -143,30 +145,62 @@ def _trim(result: simulate.SimulationResult, t_end: float) -> simulate.Simulatio
     )
 
 
+def _speed(result: simulate.SimulationResult) -> np.ndarray:
+    """The speed series; for a model without surge and sway (a Nomoto model), the speed along its track."""
+    s = result.series
+    if "speed" in s:
+        return s["speed"]
+    if len(result.time) < 2:
+        return np.zeros(len(result.time))
+    return np.hypot(np.gradient(s["north"], result.time), np.gradient(s["east"], result.time))
+
+
 def _turn_duration(setup: Setup, turns: float) -> float:
     """A first guess of the time to turn ``turns`` full circles: 4 L / V per circle, generous."""
     return setup.approach + turns * max(120.0, 8.0 * math.pi * setup.l_over_v)
 
 
+def _turn_means(result: simulate.SimulationResult, turned: np.ndarray, t_end: float) -> tuple[float, float]:
+    """Mean yaw rate over the last full turn before ``t_end`` and over the turn before that."""
+    t, r = result.time, result.series["r"]
+    total = float(np.interp(t_end, t, turned))
+    cuts = [metrics.first_crossing(t, turned, total - k * 2.0 * math.pi) or 0.0 for k in (1, 2)]
+    last = (t >= cuts[0]) & (t <= t_end)
+    before = (t >= cuts[1]) & (t < cuts[0])
+    return float(np.mean(r[last])), float(np.mean(r[before]))
+
+
 def turning_circle(setup: Setup, side: str = "port", rudder: float | None = None) -> Outcome:
-    """Rudder to ``rudder`` (default 35 deg or the limit) after the approach; runs until 720 deg of heading
-    change (the second circle gives the steady values) or :data:`MAX_DURATION`."""
+    """Rudder to ``rudder`` (default 35 deg or the limit) after the approach; runs full turns until the
+    mean yaw rate of the last turn differs from the turn before by less than :data:`STEADY_TOLERANCE`
+    (at least 2, at most :data:`MAX_TURNS` turns, within :data:`MAX_DURATION`); the last turn gives the
+    steady values."""
     sign = _sign(side)
     rudder = min(math.radians(TURNING_RUDDER_DEG), setup.max_rudder()) if rudder is None else rudder
     _check_rudder(setup, rudder)
     command = commands.Step(sign * rudder, setup.approach)
-    target = TURNS_FOR_STEADY * 2.0 * math.pi
-    duration = min(_turn_duration(setup, TURNS_FOR_STEADY), MAX_DURATION)
+    duration = min(_turn_duration(setup, MAX_TURNS), MAX_DURATION)
     while True:
         result = setup.run(command, duration)
         s = result.series
         turned = np.abs(s["psi"] - s["psi"][0])
-        done = turned[-1] >= target or result.status != "ok" or duration >= MAX_DURATION
-        if done:
+        if turned[-1] >= MAX_TURNS * 2.0 * math.pi or result.status != "ok" or duration >= MAX_DURATION:
             break
         duration = min(2.0 * duration, MAX_DURATION)
     messages = list(_diverged(result))
-    t_end = metrics.first_crossing(result.time, turned, target, setup.approach)
+    t_end = None
+    for turns in range(int(TURNS_FOR_STEADY), MAX_TURNS + 1):
+        t_turn = metrics.first_crossing(result.time, turned, turns * 2.0 * math.pi, setup.approach)
+        if t_turn is None or "r" not in s:
+            break
+        t_end = t_turn
+        last, before = _turn_means(result, turned, t_turn)
+        if abs(last - before) <= STEADY_TOLERANCE * abs(last):
+            break
+    else:
+        messages.append(
+            f"the yaw rate was still changing after {MAX_TURNS} turns: steady values are approximate"
+        )
     if t_end is not None:
         result = _trim(result, t_end)
         s = result.series
@@ -180,7 +214,7 @@ def turning_circle(setup: Setup, side: str = "port", rudder: float | None = None
         s["north"],
         s["east"],
         s["psi"],
-        s["speed"],
+        _speed(result),
         setup.approach,
         r=s.get("r"),
         u=s.get("u"),
@@ -310,7 +344,7 @@ def pullout(
     """A steady turn at ``rudder`` (default 20 deg) held for ``hold`` s, then the rudder back to 0 for as
     long again. A directionally stable ship's yaw rate falls to the same residual on both sides."""
     sign = _sign(side)
-    rudder = math.radians(PULLOUT_RUDDER_DEG) if rudder is None else rudder
+    rudder = min(math.radians(PULLOUT_RUDDER_DEG), setup.max_rudder()) if rudder is None else rudder
     _check_rudder(setup, rudder)
     hold = _hold(setup, hold)
     t_on, t_off = setup.approach, setup.approach + hold
@@ -335,10 +369,14 @@ def spiral(
     ``-angles[0]`` (the down branch) and back (the up branch), each held ``hold`` s; the steady yaw rate
     of each step is the mean over its last fifth. ``side`` "starboard" starts from the other side."""
     sign = _sign(side)
-    base = tuple(math.radians(a) for a in SPIRAL_ANGLES_DEG) if angles is None else angles
+    limit = setup.max_rudder()
+    if angles is None:  # the default steps, those within the rudder limit, and the limit itself
+        base = tuple(a for a in (math.radians(x) for x in SPIRAL_ANGLES_DEG) if a <= limit)
+        base = base if math.radians(SPIRAL_ANGLES_DEG[0]) <= limit else (limit, *base)
+    else:
+        base = angles
     if not base:
         raise ManoeuvreError("at least one spiral angle is needed", "angles")
-    limit = setup.max_rudder()
     for a in base:
         if not math.isfinite(a) or a < 0.0 or a > limit + 1e-12:
             raise ManoeuvreError(
@@ -353,7 +391,9 @@ def spiral(
     down = one_side + [-a for a in reversed(one_side) if a != 0.0]
     up = list(reversed(down))[1:]
     steps = [(a, "down") for a in down] + [(a, "up") for a in up]
-    hold = _hold(setup, hold, lengths=10.0)
+    if hold is None:  # 10 L/V per step, shortened so that the whole spiral fits in MAX_DURATION
+        hold = min(_hold(setup, None, lengths=10.0), (MAX_DURATION - setup.approach) / len(steps) - 1.0)
+    hold = _hold(setup, hold)
     total = setup.approach + hold * len(steps)
     if total > MAX_DURATION:
         raise ManoeuvreError(
@@ -430,7 +470,15 @@ def standard_report(setup: Setup) -> Report:
     tc = [turning_circle(setup, s) for s in sides]
     it = [initial_turning(setup, s) for s in sides]
     z10 = [zigzag(setup, s) for s in sides]
-    z20 = [zigzag(setup, s, math.radians(20.0), math.radians(20.0)) for s in sides]
+    notes = [criteria.STOPPING_NOTE]
+    if setup.max_rudder() >= math.radians(20.0) - 1e-12:
+        z20 = [zigzag(setup, s, math.radians(20.0), math.radians(20.0)) for s in sides]
+    else:
+        z20 = []
+        notes.append(
+            f"The 20/20 zig-zag is not possible: the rudder limit is "
+            f"{math.degrees(setup.max_rudder()):g} deg."
+        )
     po = [pullout(setup, s) for s in sides]
     sp = [spiral(setup)]
     L, lv = setup.vessel.length, setup.l_over_v
@@ -451,7 +499,6 @@ def standard_report(setup: Setup) -> Report:
         criteria.zigzag_10_second(criteria.worst(over(z10, 1)), lv),
         criteria.zigzag_20_first(criteria.worst(over(z20, 0))),
     )
-    notes = [criteria.STOPPING_NOTE]
     r_p, r_s = (o.pullout.residual_yaw_rate for o in po if o.pullout)
     notes.append(
         f"Pull-out residual yaw rates: {math.degrees(r_p):+.3f} deg/s after a port turn, "

@@ -1,0 +1,90 @@
+"""The sensitivity panel: its table, chart and bars from a real study, and the session running a study as a
+job (progress seen), then a bar click loading that parameter change as the what-if run."""
+
+from __future__ import annotations
+
+import httpx
+import pytest
+
+from frontend.panels import sensitivity as panel
+from frontend.session import Session
+from frontend.state import Settings
+from shared_models.sensitivity import SensitivityResponse
+from tests.frontend.test_session import session, wait_for
+
+__all__ = ["session"]
+
+
+@pytest.fixture(scope="module")
+def study(client: httpx.Client) -> SensitivityResponse:
+    body = {
+        "vessel": "naval_vessel",
+        "parameters": ["N_|u|r", "K_p", "Y_|u|v", "K_ur"],
+        "changes_percent": [-50, 50],
+    }
+    resp = client.post("/sensitivity", json=body)
+    assert resp.status_code == 200, resp.text
+    return SensitivityResponse.model_validate_json(resp.content)
+
+
+def test_parse_changes() -> None:
+    assert panel.parse_changes("-50, -10; 10 ,50%") == [-50.0, -10.0, 10.0, 50.0]
+    assert panel.parse_changes("−20") == [-20.0]  # a typographic minus
+    with pytest.raises(panel.ChangesError, match="change 2"):
+        panel.parse_changes("10, ten")
+    with pytest.raises(panel.ChangesError):
+        panel.parse_changes(" , ")
+
+
+def test_chart_and_table_follow_the_ranking(study: SensitivityResponse) -> None:
+    ranked = panel.ranked(study, "step")
+    assert [r.rank for r in ranked] == [1, 2, 3, 4]
+    fig = panel.figure(study, "step")
+    roll = next(tr for tr in fig.data if tr.name == "J_roll (%)")
+    # most influential at the top of a horizontal bar chart: the last bar
+    assert roll.y[-1] == ranked[0].parameter
+    assert roll.x[-1] == pytest.approx(ranked[0].columns[0].J_roll_percent)
+    text = panel.table_markdown(study, "step")
+    assert f"| 1 | {ranked[0].parameter} |" in text and "J_roll ±50" in text
+
+
+def test_bar_labels_carry_each_runs_J(study: SensitivityResponse) -> None:
+    row = panel.row_for(study, "chirp", "K_p", 50.0)
+    assert row is not None and row.J_roll_percent is not None and row.J_steering_percent is not None
+    assert panel.bar_label(row) == f"+50%: {row.J_roll_percent:.1f} / {row.J_steering_percent:.1f}"
+
+
+def test_what_if_settings() -> None:
+    s = panel.what_if(Settings(vessel="naval_vessel", angle_deg=3.0, kind="sine"), "chirp", "K_p", -50.0)
+    assert (s.kind, s.angle_deg, s.period_start_s, s.period_end_s, s.duration_s) == (
+        "chirp",
+        5.0,
+        10.0,
+        6.0,
+        150.0,
+    )
+    assert dict(s.edits)["K_p"].percent == -50.0 and len(s.edits) == 1
+    s = panel.what_if(s, "step", "N_|u|r", 10.0)
+    assert (s.kind, s.angle_deg) == ("step", 10.0) and dict(s.edits) == {"N_|u|r": dict(s.edits)["N_|u|r"]}
+
+
+def test_session_study_progress_and_bar_click(session: Session) -> None:
+    sp = session.sensitivity
+    sp.changes.value = "-50, 50"
+    session._start_study()  # the button's callback
+    wait_for(session, lambda: session.study is not None, timeout=120)
+    study = session.study
+    assert study is not None and study.vessel == "naval_vessel" and study.runs == 2 * (1 + 27 * 2)
+    progress = session.study_progress
+    assert progress and progress[-1] == 1.0 and progress == sorted(progress)
+    assert not sp.progress.visible and not sp.run.disabled and sp.cancel.disabled
+    top = panel.ranked(study, "step")[0]
+    assert sp.bars[0].visible and sp.bars[0].label == f"1. {top.parameter}"
+    runs = session.runs_done
+    sp.bars[0].value = sp.bars[0].options[1]  # as the user clicking the +50 % bar of the top parameter
+    wait_for(session, lambda: session.runs_done > runs)
+    assert dict(session.settings.edits) == {top.parameter: dict(session.settings.edits)[top.parameter]}
+    assert dict(session.settings.edits)[top.parameter].percent == 50.0
+    assert session.settings.kind == "step" and session.settings.angle_deg == 10.0
+    assert session.params.percent.value == 50.0
+    assert any(t == "What-if loaded" for t, _ in session.notifications)
