@@ -152,7 +152,8 @@ def _speed(result: simulate.SimulationResult) -> np.ndarray:
         return s["speed"]
     if len(result.time) < 2:
         return np.zeros(len(result.time))
-    return np.hypot(np.gradient(s["north"], result.time), np.gradient(s["east"], result.time))
+    speed: np.ndarray = np.hypot(np.gradient(s["north"], result.time), np.gradient(s["east"], result.time))
+    return speed
 
 
 def _turn_duration(setup: Setup, turns: float) -> float:
