@@ -68,10 +68,19 @@ def report(vessel_id: str) -> None:
         elif o.spiral and o.hysteresis:
             h = o.hysteresis
             loop = ", ".join(f"{d * DEG:g}°" for d in h.loop_rudder) or "none"
+            if h.unsettled_rudder:
+                loop += (
+                    " (not settled within the hold at "
+                    + ", ".join(f"{d * DEG:g}°" for d in h.unsettled_rudder)
+                    + ")"
+                )
             print(
                 f"| spiral ±{math.degrees(o.rudder):.0f}° | both | loop at {loop}; largest branch gap "
                 f"{h.height * DEG:.3f} °/s |"
             )
+    for o in rep.outcomes:
+        for msg in o.messages:
+            print(f"\n_{o.kind.replace('_', ' ')}, {o.side}, {math.degrees(o.rudder):.0f}°: {msg}_")
     print("\n| IMO criterion | value | limit | verdict |\n| --- | --- | --- | --- |")
     for c in rep.criteria:
         verdict = {True: "pass", False: "**fail**", None: "–"}[c.passed]

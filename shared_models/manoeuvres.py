@@ -220,6 +220,11 @@ class ManoeuvreMetrics(Schema):
         description="Spiral: rudder angles inside the loop.",
         json_schema_extra=unit("deg"),
     )
+    hysteresis_unsettled_rudder_deg: list[float] = Field(
+        default_factory=list,
+        description="Spiral: rudder angles where a branch had not settled within the hold (not judged).",
+        json_schema_extra=unit("deg"),
+    )
 
 
 class Criterion(Schema):

@@ -392,6 +392,7 @@ def _metrics(o: manoeuvres.Outcome) -> ManoeuvreMetrics:
             hysteresis_width_deg=o.hysteresis.width * _DEG,
             hysteresis_height_deg_s=o.hysteresis.height * _DEG,
             hysteresis_rudder_deg=[d * _DEG for d in o.hysteresis.loop_rudder],
+            hysteresis_unsettled_rudder_deg=[d * _DEG for d in o.hysteresis.unsettled_rudder],
         )
     return ManoeuvreMetrics.model_validate(out, strict=False)
 

@@ -119,6 +119,7 @@ def metrics_markdown(resp: ManoeuvreResponse) -> str:
             ("steps", str(len(m.spiral))),
             ("hysteresis loop at", loop),
             ("largest branch gap", _f(m.hysteresis_height_deg_s, 3, " °/s")),
+            ("not settled at", ", ".join(f"{d:g}°" for d in m.hysteresis_unsettled_rudder_deg) or "–"),
         ]
     if m.max_heel_deg is not None:
         rows.append(("largest heel", f"{m.max_heel_deg:+.2f}° at {_f(m.max_heel_time_s, 1)} s"))

@@ -353,19 +353,34 @@ class Hysteresis:
     width: float  # rad: the span of the rudder angles inside the loop (0 with none or one; a lower bound)
     height: float  # rad/s: the largest yaw-rate gap between the branches at the same rudder angle
     loop_rudder: tuple[float, ...]  # rad: the rudder angles inside the loop
+    unsettled_rudder: tuple[float, ...] = ()  # rad: angles where a branch had not settled (not judged)
+
+
+SETTLED_FRACTION = 0.1  # a spiral point is steady when its yaw rate drifted by less than this fraction
 
 
 def spiral_hysteresis(points: list[SpiralPoint], rate_tolerance: float) -> Hysteresis:
     """A loop exists at rudder angles where the down and up branches' yaw rates differ in sign (by more
-    than ``rate_tolerance`` each), i.e. the ship settles on different turns for the same rudder."""
-    down = {round(p.rudder, 9): p.yaw_rate for p in points if p.branch == "down"}
-    up = {round(p.rudder, 9): p.yaw_rate for p in points if p.branch == "up"}
+    than ``rate_tolerance`` each), i.e. the ship settles on different turns for the same rudder. A point
+    whose yaw rate still drifts by more than :data:`SETTLED_FRACTION` of itself over its averaging window
+    has not settled: its angle is listed as unsettled, not judged."""
+    down = {round(p.rudder, 9): p for p in points if p.branch == "down"}
+    up = {round(p.rudder, 9): p for p in points if p.branch == "up"}
     common = sorted(set(down) & set(up))
-    gaps = [abs(down[d] - up[d]) for d in common]
+    gaps = [abs(down[d].yaw_rate - up[d].yaw_rate) for d in common]
+
+    def settled(p: SpiralPoint) -> bool:
+        return abs(p.drift) <= SETTLED_FRACTION * max(abs(p.yaw_rate), rate_tolerance)
+
+    judged = [d for d in common if settled(down[d]) and settled(up[d])]
     loop = [
         d
-        for d in common
-        if abs(down[d]) > rate_tolerance and abs(up[d]) > rate_tolerance and down[d] * up[d] < 0
+        for d in judged
+        if abs(down[d].yaw_rate) > rate_tolerance
+        and abs(up[d].yaw_rate) > rate_tolerance
+        and down[d].yaw_rate * up[d].yaw_rate < 0
     ]
     width = (max(loop) - min(loop)) if loop else 0.0
-    return Hysteresis(width, max(gaps) if gaps else 0.0, tuple(loop))
+    return Hysteresis(
+        width, max(gaps) if gaps else 0.0, tuple(loop), tuple(d for d in common if d not in judged)
+    )

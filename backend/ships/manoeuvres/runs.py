@@ -22,10 +22,13 @@ TURNING_RUDDER_DEG = 35.0  # MSC.137(76): 35 deg or the maximum rudder angle per
 PULLOUT_RUDDER_DEG = 20.0
 SPIRAL_ANGLES_DEG = (25.0, 20.0, 15.0, 10.0, 5.0, 3.0, 1.0, 0.0)  # one side; mirrored and swept back
 TURNS_FOR_STEADY = 2.0  # a turning circle runs at least to 720 deg; the last turn gives the steady values
-MAX_TURNS = 8  # ... and at most this many turns, until the turn's mean yaw rate is steady
+MAX_TURNS = 16  # ... and at most this many turns, until the turn's mean yaw rate is steady
 STEADY_TOLERANCE = 1e-3  # relative change of the mean yaw rate between the last two turns
 MAX_DURATION = 7200.0  # s, the longest run a manoeuvre may take (as a simulation request)
 MIN_HOLD = 10.0  # s, the shortest hold of a pull-out or spiral step
+MAX_TURN_RATE_PRIME = (
+    3.0  # |r| L / U beyond this (a turning diameter under L / 1.5) is outside any ship's range
+)
 MIN_SPEED = 0.1  # m/s, the slowest approach
 
 
@@ -233,7 +236,7 @@ def turning_circle(setup: Setup, side: str = "port", rudder: float | None = None
         setup.approach,
         turning=tm,
         criteria=crit,
-        messages=tuple(messages),
+        messages=(*messages, *_wild_yaw(setup, result)),
     )
 
 
@@ -271,7 +274,7 @@ def initial_turning(setup: Setup, side: str = "port", rudder: float | None = Non
         setup.approach,
         initial=it,
         criteria=(criteria.initial_turning(it.distance, setup.vessel.length),),
-        messages=tuple(messages),
+        messages=(*messages, *_wild_yaw(setup, result)),
     )
 
 
@@ -325,7 +328,7 @@ def zigzag(
         setup.approach,
         zigzag=zz,
         criteria=crit,
-        messages=tuple(messages),
+        messages=(*messages, *_wild_yaw(setup, result)),
     )
 
 
@@ -339,11 +342,28 @@ def _hold(setup: Setup, hold: float | None, lengths: float = 20.0) -> float:
     return value
 
 
+def _wild_yaw(setup: Setup, result: simulate.SimulationResult) -> tuple[str, ...]:
+    """A message when the yaw rate left any ship's range (|r| L / U > :data:`MAX_TURN_RATE_PRIME`)."""
+    r = result.series.get("r")
+    if r is None or not r.size:
+        return ()
+    prime = float(np.max(np.abs(r))) * setup.vessel.length / setup.approach_speed
+    if prime <= MAX_TURN_RATE_PRIME:
+        return ()
+    return (
+        f"the yaw rate reached |r| L/U = {prime:.3g}, a turning diameter under {2 / prime:.2g} L that no "
+        "ship achieves: the model has left its valid range (a course-unstable linear model grows without "
+        "bound)",
+    )
+
+
 def pullout(
     setup: Setup, side: str = "port", rudder: float | None = None, hold: float | None = None
 ) -> Outcome:
-    """A steady turn at ``rudder`` (default 20 deg) held for ``hold`` s, then the rudder back to 0 for as
-    long again. A directionally stable ship's yaw rate falls to the same residual on both sides."""
+    """A steady turn at ``rudder`` (default 20 deg or the limit) held for ``hold`` s, then the rudder back
+    to 0 until the yaw rate settles: the release lasts ``hold`` s at first and is doubled (within
+    :data:`MAX_DURATION`) while the last two windows' mean yaw rates differ by more than 1 % of the steady
+    turn's. A directionally stable ship's yaw rate falls to the same residual on both sides."""
     sign = _sign(side)
     rudder = min(math.radians(PULLOUT_RUDDER_DEG), setup.max_rudder()) if rudder is None else rudder
     _check_rudder(setup, rudder)
@@ -352,11 +372,29 @@ def pullout(
     command = commands.TimeSeries(
         (0.0, t_on, t_on + 1e-3, t_off, t_off + 1e-3), (0.0, 0.0, sign * rudder, sign * rudder, 0.0)
     )
-    result = setup.run(command, t_off + hold)
     window = min(0.2 * hold, 60.0)
-    po = metrics.pullout_metrics(result.time, result.series["r"], t_off, window)
+    release = hold
+    messages: list[str] = []
+    while True:
+        result = setup.run(command, t_off + release)
+        t, r = result.time, result.series["r"]
+        po = metrics.pullout_metrics(t, r, t_off, window)
+        previous = float(np.mean(r[(t >= t[-1] - 2 * window) & (t < t[-1] - window)]))
+        settled = abs(po.residual_yaw_rate - previous) <= 0.01 * abs(po.steady_yaw_rate)
+        if settled or result.status != "ok" or t_off + 2 * release > MAX_DURATION:
+            break
+        release *= 2.0
+    if not settled and result.status == "ok":
+        messages.append(f"the yaw rate was still changing {release:.0f} s after the rudder returned to 0")
     return Outcome(
-        "pullout", side, rudder, None, result, setup.approach, pullout=po, messages=_diverged(result)
+        "pullout",
+        side,
+        rudder,
+        None,
+        result,
+        setup.approach,
+        pullout=po,
+        messages=(*_diverged(result), *messages, *_wild_yaw(setup, result)),
     )
 
 
@@ -426,7 +464,7 @@ def spiral(
         setup.approach,
         spiral=tuple(points),
         hysteresis=metrics.spiral_hysteresis(points, tol),
-        messages=_diverged(result),
+        messages=(*_diverged(result), *_wild_yaw(setup, result)),
     )
 
 
@@ -500,7 +538,22 @@ def standard_report(setup: Setup) -> Report:
         criteria.zigzag_10_second(criteria.worst(over(z10, 1)), lv),
         criteria.zigzag_20_first(criteria.worst(over(z20, 0))),
     )
+    wild = [o for o in (*tc, *it, *z10, *z20, *po, *sp) if _wild_yaw(setup, o.result)]
+    if wild:
+        names = ", ".join(
+            f"{o.kind.replace('_', ' ')} ({o.side}, {math.degrees(o.rudder):g} deg)" for o in wild
+        )
+        notes.append(
+            f"Outside any ship's range (|r| L/U > {MAX_TURN_RATE_PRIME:g}) in: {names}. Their values and "
+            "verdicts describe the model (measured before or while it ran away), not a ship."
+        )
     r_p, r_s = (o.pullout.residual_yaw_rate for o in po if o.pullout)
+    if any(_wild_yaw(setup, o.result) for o in po):
+        notes.append(
+            "Pull-out: the yaw rate grew without bound after the rudder returned to 0: the model is "
+            "course-unstable and has nothing that limits the turn (for the Nomoto models, set n3 > 0)."
+        )
+        return Report(setup, tuple(tc + it + z10 + z20 + po + sp), crit, tuple(notes))
     notes.append(
         f"Pull-out residual yaw rates: {math.degrees(r_p):+.3f} deg/s after a port turn, "
         f"{math.degrees(r_s):+.3f} deg/s after a starboard turn"
