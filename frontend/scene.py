@@ -196,6 +196,7 @@ class ShipScene:
             thickness_units="screen",
         )
         self.rudders: list[viser.FrameHandle] = []
+        self.parts: list[viser.BoxHandle] = []
         self.length = 100.0
 
     def build(self, vessel_id: str, particulars: dict[str, float]) -> None:
@@ -213,10 +214,14 @@ class ShipScene:
             position=(-0.08 * shape.length, 0.0, deck_z),
             **NO_SHADOW,
         )
-        for box in superstructure(shape):
+        for part in self.parts:  # the previous ship's superstructure (its names differ from this one's)
+            part.remove()
+        self.parts = [
             scene.add_box(
                 f"/ship/{box.name}", dimensions=box.size, color=box.color, position=box.centre, **NO_SHADOW
             )
+            for box in superstructure(shape)
+        ]
         for r in self.rudders:
             r.remove()
         self.rudders = []

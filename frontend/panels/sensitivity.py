@@ -133,9 +133,14 @@ def table_markdown(resp: SensitivityResponse, test: str, n: int = 12) -> str:
     ]
     for r in rows:
         cells = " | ".join(f"{f(c.J_roll_percent)} | {f(c.J_steering_percent)}" for c in r.columns)
-        lines.append(f"| {r.rank} | {r.parameter} | {cells} |")
+        lines.append(f"| {r.rank} | {md(r.parameter)} | {cells} |")
     lines += ["", "Click a bar below to load that change as the what-if run (Run tab)."]
     return "\n".join(lines)
+
+
+def md(text: str) -> str:
+    """``text`` inside a Markdown table cell: its pipes (N_|u|r) escaped."""
+    return text.replace("|", "\\|")
 
 
 def what_if(settings: Settings, test: str, parameter: str, change: float) -> Settings:

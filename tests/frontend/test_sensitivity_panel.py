@@ -45,7 +45,7 @@ def test_chart_and_table_follow_the_ranking(study: SensitivityResponse) -> None:
     assert roll.y[-1] == ranked[0].parameter
     assert roll.x[-1] == pytest.approx(ranked[0].columns[0].J_roll_percent)
     text = panel.table_markdown(study, "step")
-    assert f"| 1 | {ranked[0].parameter} |" in text and "J_roll ±50" in text
+    assert f"| 1 | {panel.md(ranked[0].parameter)} |" in text and "J_roll ±50" in text
 
 
 def test_bar_labels_carry_each_runs_J(study: SensitivityResponse) -> None:

@@ -103,3 +103,29 @@ def test_plot_data_with_overlays_and_marker() -> None:
     assert lo < -1 + 1e-9 < 1 - 1e-9 < hi  # covers sin and cos, ignores NaN
     fig = plots.track_figure(plots.Run(t, {"north_m": t, "east_m": -t}), None, None, 10.0)
     assert fig.layout.yaxis.scaleanchor == "x"
+
+
+def test_switching_ships_replaces_the_superstructure() -> None:
+    """Container bays must not stay on the naval vessel's deck after a vessel change."""
+    import viser
+
+    from backend.ships.vessels import get_vessel
+
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    try:
+        ship = scene.ShipScene(server)
+        for vessel_id in ("container_rpmm", "naval_vessel"):
+            published = get_vessel(vessel_id).table.published
+            ship.build(vessel_id, dict(published))
+            shape = scene.hull_shape(vessel_id, published["L_pp"], *scene.main_dimensions(dict(published)))
+            expected = sorted(f"/ship/{b.name}" for b in scene.superstructure(shape))
+            assert sorted(p.name for p in ship.parts) == expected
+            # the scene itself holds exactly these superstructure nodes (no bays left from the last ship)
+            live = server.scene._handle_from_node_name  # viser's node registry
+            fixed = ("/ship/rudder", "/ship/hull")
+            boxes = {
+                n for n in live if n.startswith("/ship/") and not n.startswith(fixed) and n != "/ship/deck"
+            }
+            assert sorted(boxes) == expected
+    finally:
+        server.stop()

@@ -9,6 +9,7 @@ acting through the browser only. Latency from a control change to the updated st
 from __future__ import annotations
 
 import math
+import re
 import statistics
 import time
 from collections.abc import Iterator
@@ -74,6 +75,10 @@ def open_tab(browser: object, dash: Dashboard) -> tuple[Page, Session]:
     new = set(dash.sessions) - before
     assert len(new) == 1
     return page, dash.sessions[new.pop()]
+
+
+def choose_vessel(page: Page, vessel: str) -> None:
+    choose(page, "Vessel", vessel)
 
 
 def choose(page: Page, label: str, option: str) -> None:
@@ -189,12 +194,7 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     shot(page, "02_naval_step25_paused_at_60s")
 
     # the vessel through the GUI
-    vessel_box = page.locator(
-        "xpath=//label[normalize-space(text())='Vessel']/ancestor::div[contains(@class,"
-        "'mantine-Flex-root')][1]//input[@role='combobox']"
-    ).first
-    vessel_box.click()
-    page.get_by_role("option", name="container_rpmm").click()
+    choose_vessel(page, "container_rpmm")
     page.wait_for_function("document.body.innerText.includes('container_rpmm, step')", timeout=90_000)
     assert session.current is not None and session.current.vessel == "container_rpmm"
     assert session.detail is not None and session.detail.length_m == pytest.approx(230.66)
@@ -231,6 +231,25 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     assert session.report is not None and len(session.report.criteria) == 6
     page.get_by_text("Standard manoeuvres", exact=False).first.scroll_into_view_if_needed()
     shot(page, "09_container_imo_report")
+
+    # the sensitivity study of the naval vessel: progress while it runs, then a bar click as the what-if run
+    page.get_by_role("tab", name="Run").click()
+    choose_vessel(page, "naval_vessel")
+    page.wait_for_function("document.body.innerText.includes('naval_vessel, step')", timeout=90_000)
+    page.get_by_text("Sensitivity", exact=True).click()
+    page.get_by_role("button", name="Run study").click()
+    page.wait_for_function("document.body.innerText.includes('runs of 150 s')", timeout=120_000)
+    study = session.study
+    assert study is not None and study.vessel == "naval_vessel" and session.study_progress[-1] == 1.0
+    top = sorted((r for r in study.summary if r.test == "step"), key=lambda r: r.rank)[0]
+    page.locator(".js-plotly-plot >> visible=true").last.scroll_into_view_if_needed()
+    page.wait_for_timeout(1500)
+    shot(page, "10_naval_sensitivity")
+    runs_before = session.runs_done
+    page.get_by_role("button", name=re.compile(r"^\+50%")).first.click()
+    page.wait_for_function(f"document.body.innerText.includes('{top.parameter} +50%')", timeout=60_000)
+    assert session.runs_done > runs_before
+    assert dict(session.settings.edits)[top.parameter].percent == 50.0
     page.close()
 
 
