@@ -3,7 +3,8 @@
 For each ship: the first run after start-up (which pays numba's compilation), the median of the 150 s
 P&B test-1 run at 0.1 s samples, and a batch of 256 parameter variants (total and per run); then the
 default sensitivity study of each ship (P&B section 8.2: every default coefficient x -50/-10/+10/+50 % x
-the step and chirp tests of 150 s, nominal runs included), median of ``--study-repeat`` runs.
+the step and chirp tests of 150 s, nominal runs included), median of ``--study-repeat`` runs; and the
+standard-manoeuvre report (both sides, every manoeuvre, the IMO verdicts), median of ``--report-repeat``.
 """
 
 from __future__ import annotations
@@ -51,6 +52,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=50)
     parser.add_argument("--batch-repeat", type=int, default=7)
     parser.add_argument("--study-repeat", type=int, default=7)
+    parser.add_argument("--report-repeat", type=int, default=3)
     parser.add_argument("--json", help="also write the results to this file")
     args = parser.parse_args()
 
@@ -111,6 +113,11 @@ def main() -> None:
                 "sensitivity_default_study_per_run_ms": round(study_ms / study.n_runs, 3),
             }
         )
+        from backend.ships import manoeuvres
+
+        setup = manoeuvres.Setup(vessel)
+        report_ms = _median_ms(lambda st=setup: manoeuvres.standard_report(st), args.report_repeat)
+        results["ships"][vessel_id]["standard_manoeuvre_report_median_ms"] = round(report_ms, 1)  # type: ignore[index]
     print(json.dumps(results, indent=2))
     if args.json:
         with open(args.json, "w") as fh:
