@@ -37,9 +37,12 @@ class HullShape:
     style: str  # "container" or "naval"
 
 
-def hull_shape(vessel_id: str, length: float, beam: float, draught: float) -> HullShape:
-    style = "container" if "container" in vessel_id else "naval"
-    freeboard = (0.9 if style == "container" else 1.1) * draught
+STYLES = ("naval", "container", "cargo", "tanker")
+
+
+def hull_shape(style: str, length: float, beam: float, draught: float) -> HullShape:
+    """The hull of a vessel of ``style`` (its ``hull_style``: naval, container, cargo or tanker)."""
+    freeboard = {"naval": 1.1, "container": 0.9, "cargo": 0.8, "tanker": 0.35}.get(style, 0.8) * draught
     return HullShape(length, beam, draught, freeboard, style)
 
 
@@ -55,7 +58,7 @@ def main_dimensions(particulars: dict[str, float]) -> tuple[float, float]:
 
 def half_breadth(xi: np.ndarray, style: str) -> np.ndarray:
     """Deck half-breadth / (B/2) along the hull, xi = x / (L/2) in [-1 (stern), 1 (bow)]."""
-    bow_start = 0.3 if style == "container" else 0.1
+    bow_start = 0.1 if style == "naval" else 0.3  # merchant ships: a long parallel midbody
     out = np.ones_like(xi)
     fwd = xi > bow_start
     out[fwd] = np.clip(1 - ((xi[fwd] - bow_start) / (1 - bow_start)) ** 2, 0.0, 1.0) ** 0.6
@@ -122,6 +125,35 @@ def superstructure(shape: HullShape) -> list[Box]:
             h = 0.7 * T if x < 0.25 else 0.45 * T
             boxes.append(Box(f"bay{i}", (x * L, 0.0, F + h / 2), (0.055 * L, 0.82 * B, h), palette[i % 4]))
         return boxes
+    if shape.style in ("cargo", "tanker"):
+        house = 0.7 * T if shape.style == "tanker" else 1.0 * T
+        boxes = [
+            Box("deckhouse", (-0.4 * L, 0.0, F + house), (0.09 * L, 0.8 * B, 2.0 * house), (240, 240, 235)),
+            Box(
+                "funnel", (-0.44 * L, 0.0, F + 2.3 * house), (0.035 * L, 0.18 * B, 0.8 * house), (40, 40, 40)
+            ),
+        ]
+        if shape.style == "tanker":  # a flush deck with the pipe rack and the manifold
+            boxes.append(
+                Box("piperack", (0.02 * L, 0.0, F + 0.06 * T), (0.7 * L, 0.06 * B, 0.12 * T), (150, 60, 50))
+            )
+            boxes.append(
+                Box("manifold", (-0.02 * L, 0.0, F + 0.1 * T), (0.02 * L, 0.7 * B, 0.2 * T), (150, 60, 50))
+            )
+            return boxes
+        for i, x in enumerate(np.linspace(-0.25, 0.3, 5)):  # hatch covers and the cargo derricks' posts
+            boxes.append(
+                Box(f"hatch{i}", (x * L, 0.0, F + 0.15 * T), (0.08 * L, 0.6 * B, 0.3 * T), (70, 110, 90))
+            )
+            boxes.append(
+                Box(
+                    f"post{i}",
+                    ((x + 0.055) * L, 0.0, F + 0.9 * T),
+                    (0.01 * L, 0.01 * L, 1.8 * T),
+                    (200, 170, 60),
+                )
+            )
+        return boxes
     return [
         Box("deckhouse", (-0.05 * L, 0.0, F + 0.55 * T), (0.32 * L, 0.72 * B, 1.1 * T), (205, 210, 214)),
         Box("bridge", (0.06 * L, 0.0, F + 1.35 * T), (0.1 * L, 0.6 * B, 0.6 * T), (215, 220, 224)),
@@ -131,9 +163,7 @@ def superstructure(shape: HullShape) -> list[Box]:
     ]
 
 
-def rudder_positions(
-    vessel_id: str, shape: HullShape, parameters: dict[str, float]
-) -> list[tuple[float, float, float]]:
+def rudder_positions(shape: HullShape, parameters: dict[str, float]) -> list[tuple[float, float, float]]:
     """Rudder stock positions (viser body frame): the naval vessel's two at (l_x, -+l_y), else one aft."""
     if "l_x" in parameters and "l_y" in parameters:
         x = parameters["l_x"]
@@ -199,9 +229,9 @@ class ShipScene:
         self.parts: list[viser.BoxHandle] = []
         self.length = 100.0
 
-    def build(self, vessel_id: str, particulars: dict[str, float]) -> None:
+    def build(self, hull_style: str, particulars: dict[str, float]) -> None:
         beam, draught = main_dimensions(particulars)
-        shape = hull_shape(vessel_id, particulars["L_pp"], beam, draught)
+        shape = hull_shape(hull_style, particulars["L_pp"], beam, draught)
         self.length = shape.length
         scene = self.client.scene
         verts, faces = hull_mesh(shape)
@@ -226,7 +256,7 @@ class ShipScene:
             r.remove()
         self.rudders = []
         chord, span = 0.025 * shape.length, 0.55 * shape.draught
-        for i, pos in enumerate(rudder_positions(vessel_id, shape, particulars)):
+        for i, pos in enumerate(rudder_positions(shape, particulars)):
             frame = scene.add_frame(f"/ship/rudder{i}", show_axes=False, position=pos)
             scene.add_box(
                 f"/ship/rudder{i}/blade",

@@ -410,7 +410,7 @@ class Session:
             self.params.load(detail.parameters)
             self.params.absolute.value = self.params.selected().value
             self.params.percent.value = 0.0
-        self.scene.build(vessel_id, particulars)
+        self.scene.build(detail.hull_style, particulars)
         self.baseline = None
         c.clear_pin.disabled = True
         with self._quietly():

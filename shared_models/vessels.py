@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import Field
 
 from shared_models.common import Schema, unit
@@ -20,6 +22,9 @@ class VesselSummary(Schema):
         "only, a Nomoto model). Series of the missing ones are absent from its results."
     )
     source: str = Field(description="Where the model comes from.")
+    hull_style: Literal["naval", "container", "cargo", "tanker"] = Field(
+        description="A drawing hint for viewers: the kind of ship the model represents."
+    )
 
 
 class ParameterInfo(Schema):

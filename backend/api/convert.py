@@ -77,6 +77,7 @@ def vessel_summary(v: Vessel) -> VesselSummary:
         nominal_speed_m_s=v.nominal_speed,
         dof=v.dof,
         source=v.source,
+        hull_style=v.hull_style,  # type: ignore[arg-type]  # one of the Literal's values (a test checks)
     )
 
 

@@ -51,11 +51,13 @@ def test_steering_fields_only_sent_when_changed() -> None:
 
 
 def test_hull_mesh_has_the_particulars() -> None:
-    for vessel_id, (L, B, T) in {
-        "naval_vessel": (48.0, 8.6, 2.2),
-        "container_rpmm": (230.66, 32.0, 10.7),
+    for style, (L, B, T) in {
+        "naval": (48.0, 8.6, 2.2),
+        "container": (230.66, 32.0, 10.7),
+        "cargo": (160.93, 23.2, 8.2),
+        "tanker": (350.0, 55.0, 21.0),
     }.items():
-        shape = scene.hull_shape(vessel_id, L, B, T)
+        shape = scene.hull_shape(style, L, B, T)
         v, f = scene.hull_mesh(shape)
         assert f.max() < len(v) and f.min() >= 0
         assert v[:, 0].min() == pytest.approx(-L / 2, rel=1e-6)  # transom
@@ -66,9 +68,12 @@ def test_hull_mesh_has_the_particulars() -> None:
         # the bow is fine: at 95 % of the half length the hull is much narrower than amidships
         bow = np.abs(v[np.abs(v[:, 0] - 0.45 * L) < 0.02 * L, 1]).max()
         assert bow < 0.5 * B / 2
-    assert {b.name for b in scene.superstructure(scene.hull_shape("container_rpmm", 230, 32, 10))} > {
-        "bridge"
+    names = {
+        s: {b.name for b in scene.superstructure(scene.hull_shape(s, 230, 32, 10))} for s in scene.STYLES
     }
+    assert "bay0" in names["container"] and "gun" in names["naval"]
+    assert "hatch0" in names["cargo"] and "piperack" in names["tanker"]
+    assert len({frozenset(n) for n in names.values()}) == 4  # four ships told apart at a glance
 
 
 def test_pose_follows_ned_conventions() -> None:
@@ -114,10 +119,12 @@ def test_switching_ships_replaces_the_superstructure() -> None:
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     try:
         ship = scene.ShipScene(server)
-        for vessel_id in ("container_rpmm", "naval_vessel"):
-            published = get_vessel(vessel_id).table.published
-            ship.build(vessel_id, dict(published))
-            shape = scene.hull_shape(vessel_id, published["L_pp"], *scene.main_dimensions(dict(published)))
+        for vessel_id in ("container_rpmm", "naval_vessel", "mariner", "nomoto_tanker"):
+            vessel = get_vessel(vessel_id)
+            published = vessel.table.published
+            ship.build(vessel.hull_style, dict(published))
+            dims = scene.main_dimensions(dict(published))
+            shape = scene.hull_shape(vessel.hull_style, published["L_pp"], *dims)
             expected = sorted(f"/ship/{b.name}" for b in scene.superstructure(shape))
             assert sorted(p.name for p in ship.parts) == expected
             # the scene itself holds exactly these superstructure nodes (no bays left from the last ship)

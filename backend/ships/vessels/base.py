@@ -57,6 +57,7 @@ class Vessel:
         None  # forces(x, delta, P, S, out4, work): X, Y, K, N without Coriolis
     )
     heel_limit_deg: float = 60.0
+    hull_style: str = "cargo"  # how a viewer draws it: "naval", "container", "cargo" or "tanker"
     notes: tuple[str, ...] = field(default_factory=tuple)
     lateral_states: Callable[[Values], tuple[str, ...]] | None = None
     lateral_mass: Callable[[Values], np.ndarray] | None = None

@@ -311,4 +311,5 @@ VESSEL = Vessel(
     state_names=dynamics.STATE_NAMES,
     lateral_mass=lateral_mass,
     analytic=analytic,
+    hull_style="container",
 )

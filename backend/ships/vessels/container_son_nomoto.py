@@ -414,4 +414,5 @@ VESSEL = Vessel(
     state_names=STATE_NAMES,
     lateral_mass=lateral_mass,
     analytic=analytic,
+    hull_style="container",
 )

@@ -234,4 +234,5 @@ VESSEL = Vessel(
     channels={name: i for i, name in enumerate(STATE_NAMES)},
     state_names=STATE_NAMES,
     analytic=analytic,
+    hull_style="cargo",
 )

@@ -209,7 +209,9 @@ def analytic(values: Values, speed: float) -> tuple[np.ndarray, np.ndarray]:
     return A, B
 
 
-def _vessel(vessel_id: str, name: str, description: str, table: ParameterTable, reference: str) -> Vessel:
+def _vessel(
+    vessel_id: str, name: str, description: str, table: ParameterTable, reference: str, hull_style: str
+) -> Vessel:
     return Vessel(
         id=vessel_id,
         name=name,
@@ -230,6 +232,7 @@ def _vessel(vessel_id: str, name: str, description: str, table: ParameterTable, 
         state_names=STATE_NAMES,
         lateral_states=lateral_states,
         analytic=analytic,
+        hull_style=hull_style,
     )
 
 
@@ -251,6 +254,7 @@ CARGO = _vessel(
     ),
     "M. S. Chislett and J. Strom-Tejsen, Planar motion mechanism tests and full-scale steering and "
     "manoeuvring predictions for a Mariner class vessel, 1965.",
+    "cargo",
 )
 
 TANKER = _vessel(
@@ -276,4 +280,5 @@ TANKER = _vessel(
         ),
     ),
     "J. Dyne and P. Tragardh, Simulation of a large tanker, 1975.",
+    "tanker",
 )
