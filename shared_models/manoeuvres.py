@@ -166,6 +166,9 @@ class ManoeuvreMetrics(Schema):
         "Turning circle: mean of atan2(v, u) over the last full turn.", "deg"
     )
     steady_heel_deg: float | None = _opt("Turning circle: mean heel over the last full turn.", "deg")
+    steady_pivot_point_m: float | None = _opt(
+        "Turning circle: pivot point -v/r of the steady turn, forward of the body origin (Fossen 7.64).", "m"
+    )
     max_heel_deg: float | None = _opt("Largest heel (signed) after the rudder order.", "deg")
     max_heel_time_s: float | None = _opt("When the largest heel occurs, after the rudder order.", "s")
     heading_marks: list[HeadingMark] = Field(

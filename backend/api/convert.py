@@ -331,6 +331,7 @@ def _metrics(o: manoeuvres.Outcome) -> ManoeuvreMetrics:
             speed_loss_percent=None if tm.speed_loss is None else 100.0 * tm.speed_loss,
             steady_drift_angle_deg=_deg(tm.steady_drift_angle),
             steady_heel_deg=_deg(tm.steady_heel),
+            steady_pivot_point_m=tm.steady_pivot_point,
             heading_marks=[
                 HeadingMarkOut(
                     heading_change_deg=m.change * _DEG,

@@ -88,6 +88,7 @@ def metrics_markdown(resp: ManoeuvreResponse) -> str:
             ("speed loss", _f(m.speed_loss_percent, 1, " %")),
             ("steady drift angle", _f(m.steady_drift_angle_deg, 2, "°")),
             ("steady heel", _f(m.steady_heel_deg, 2, "°")),
+            ("pivot point (−v/r)", lengths(m.steady_pivot_point_m)),
         ]
         rows += [
             (f"at {h.heading_change_deg:.0f}°", f"{h.time_s:.0f} s, {h.speed_m_s:.2f} m/s")

@@ -70,6 +70,8 @@ def test_exact_circle(side: float, psi0_deg: float) -> None:
     assert m.speed_loss == pytest.approx(0.0, abs=1e-12)
     assert m.steady_yaw_rate == pytest.approx(side * U / R, rel=1e-12)
     assert m.steady_drift_angle == pytest.approx(side * beta, rel=1e-12)
+    # v + x r = 0 at x = -v / r = -R sin(beta): behind the origin for this (outward) sway
+    assert m.steady_pivot_point == pytest.approx(-R * math.sin(beta), rel=1e-12)
     assert m.steady_heel == pytest.approx(side * heel, rel=1e-12)
     assert m.max_heel == pytest.approx(side * heel)
     quarter = (math.pi / 2) * R / U

@@ -175,3 +175,19 @@ def test_unstable_tanker_spiral_has_a_loop() -> None:
     assert tanker.hysteresis.width == pytest.approx(4 * DEG)
     cargo = runs.spiral(Setup(get_vessel("nomoto_cargo")), angles, hold=400.0)
     assert cargo.hysteresis is not None and cargo.hysteresis.loop_rudder == ()
+
+
+@pytest.mark.parametrize(
+    ("vessel", "overrides"), [("naval_vessel", {}), ("mariner", {"Y_0": 0.0, "N_0": 0.0})]
+)
+def test_small_rudder_turn_pivot_equals_the_linear_models(vessel: str, overrides: dict[str, float]) -> None:
+    """-v/r of a 0.5 deg nonlinear turning circle (metrics on the trajectory) against the steady turn of
+    the linearised model (linear algebra): linear = nonlinear for small inputs (the Mariner's asymmetric
+    terms zeroed, as straight running needs)."""
+    from backend.ships import linearize
+
+    v = get_vessel(vessel)
+    an = linearize.analyse(v, v.table.resolve(overrides, {}), v.nominal_speed, "numeric", 10)
+    tm = runs.turning_circle(Setup(v, overrides=overrides), "starboard", rudder=0.5 * DEG).turning
+    assert tm is not None and tm.steady_pivot_point is not None and an.pivot_point_coupled is not None
+    assert tm.steady_pivot_point == pytest.approx(an.pivot_point_coupled, rel=0.01)

@@ -131,6 +131,7 @@ class TurningMetrics:
     steady_speed: float | None  # m/s
     speed_loss: float | None  # fraction of the speed at the rudder order
     steady_drift_angle: float | None  # rad, atan2(v, u) averaged over the last full turn
+    steady_pivot_point: float | None  # m forward of the origin: -v / r averaged over the last full turn
     steady_heel: float | None  # rad
     max_heel: float | None  # rad, the signed heel of largest magnitude after the rudder order
     max_heel_time: float | None  # s after the rudder order
@@ -185,7 +186,7 @@ def turning_metrics(
         t_start = first_crossing(t, turned, total - 2.0 * math.pi, t_execute)
         if t_start is not None:
             steady = (t_start, t_end)
-    d_fit = d_rates = r_ss = u_ss = loss = beta = heel_ss = None
+    d_fit = d_rates = r_ss = u_ss = loss = beta = heel_ss = pivot = None
     if steady is not None:
         w = (t >= steady[0]) & (t <= steady[1])
         _, _, radius = fit_circle(north[w], east[w])
@@ -197,6 +198,8 @@ def turning_metrics(
             d_rates = float(np.mean(2.0 * speed[w] / np.abs(r[w])))
         if u is not None and v is not None:
             beta = float(np.mean(np.arctan2(v[w], u[w])))
+        if v is not None and r is not None and np.all(r[w] != 0.0):
+            pivot = float(np.mean(-v[w] / r[w]))  # where the hull's lateral velocity v + x r is zero
         if phi is not None:
             heel_ss = float(np.mean(phi[w]))
     largest = None if phi is None else largest_magnitude(t, phi, t_execute)
@@ -213,6 +216,7 @@ def turning_metrics(
         steady_speed=u_ss,
         speed_loss=loss,
         steady_drift_angle=beta,
+        steady_pivot_point=pivot,
         steady_heel=heel_ss,
         max_heel=heel_max,
         max_heel_time=heel_time,
