@@ -40,7 +40,8 @@ def report(vessel_id: str) -> None:
                 f"({fmt(t.tactical_diameter and t.tactical_diameter / L, 2)} L), "
                 f"steady diameter {fmt(t.steady_diameter)} m (2U/r: {fmt(t.steady_diameter_from_rates)} m), "
                 f"speed loss {fmt(t.speed_loss and 100 * t.speed_loss)} %, drift "
-                f"{fmt(t.steady_drift_angle and t.steady_drift_angle * DEG, 2)}°, steady heel "
+                f"{fmt(t.steady_drift_angle and t.steady_drift_angle * DEG, 2)}°, pivot point "
+                f"{fmt(t.steady_pivot_point and t.steady_pivot_point / L, 3)} L, steady heel "
                 f"{fmt(t.steady_heel and t.steady_heel * DEG, 2)}°, largest heel "
                 f"{fmt(t.max_heel and t.max_heel * DEG, 2)}° at {fmt(t.max_heel_time)} s; {marks} |"
             )
