@@ -456,8 +456,10 @@ class Session:
             )
             self.linearization = linearization
             self._lin_key = lin_key
-            self.playback.time_s = 0.0
-            self.playback.playing = True
+            # a playing view starts the new run from the beginning; a paused one stays at its instant, so
+            # a what-if change shows the new state there at once
+            end = float(current.time_s[-1]) if current.time_s.size else 0.0
+            self.playback.time_s = 0.0 if self.playback.playing else min(self.playback.time_s, end)
             self.runs_done += 1
         self._clear_error()
         note = (
@@ -469,15 +471,17 @@ class Session:
         self.last_latency_ms = latency
         with self._quietly(), self.client.atomic():
             self.scrub.max = float(result.time_s[-1]) if result.time_s else 1.0
-            self.scrub.value = 0.0
-            self.plots.show(current, self.baseline, self.linear_run, 0.0)
+            self.scrub.value = round(self.playback.time_s, 1)
+            self.plots.show(current, self.baseline, self.linear_run, self.playback.time_s)
             self.status.content = (
                 f"Run {self.runs_done}: {self._describe(settings)} — {result.status}, "
                 f"{len(result.time_s)} samples, backend {result.compute_ms:.1f} ms, "
                 f"round trip {latency:.0f} ms{note}"
             )
         self._show_play_state()
-        self.plots.show_track(current, self.baseline, self.linear_run, 0.0)
+        self.plots.show_track(current, self.baseline, self.linear_run, self.playback.time_s)
+        if not self.playback.playing:
+            self._draw_frame(markers=False)  # the paused ship at its instant of the new run
         if linearization is not None:
             self.linear.show(linearization)
 

@@ -148,6 +148,24 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
         f"{statistics.median(latencies):.0f} ms (runs: {', '.join(f'{x:.0f}' for x in latencies)} ms); "
         f"server side (request -> plots assigned): {session.last_latency_ms:.0f} ms"
     )
+    # the same with playback paused: the view stays at its instant and shows the new run there, and the
+    # software renderer is not busy with frames (the share of the latency above that SwiftShader costs)
+    page.get_by_role("button", name="Pause").click()
+    page.wait_for_timeout(500)
+    paused = []
+    for angle in (20, 25, 20, 25):
+        n += 1
+        page.evaluate(f"window.__lat.target = 'Run {n}:'")
+        set_number(page, "δ step (deg, + port)", angle)
+        wait_run(page, n)
+        page.wait_for_function("window.__lat.target === null", timeout=30_000)
+        paused.append(page.evaluate("window.__lat.results[window.__lat.results.length - 1]"))
+        assert not session.playback.playing and session.playback.time_s > 0.0
+    print(
+        f"control change -> updated plots in the browser, playback paused: median "
+        f"{statistics.median(paused):.0f} ms (runs: {', '.join(f'{x:.0f}' for x in paused)} ms)"
+    )
+    page.get_by_role("button", name="Play").click()
     assert session.current is not None
     r25 = session.current.series.yaw_rate_deg_s[-1]
     assert r25 < r10 < 0  # the plots' data: a faster port turn
