@@ -121,6 +121,22 @@ def heading_at(session: Session, t: float) -> float:
     return float(np.interp(t, run.time_s, run.series["heading_deg"]))
 
 
+def timed_rudder_changes(page: Page, session: Session, angles: tuple[float, ...]) -> list[float]:
+    """Set each step angle through the GUI; per change, the page-clock time from the input event to the
+    new run's status text (LATENCY_PROBE must be installed). Checks that each run has the new command."""
+    out = []
+    for angle in angles:
+        n = session.runs_done + 1
+        page.evaluate(f"window.__lat.target = 'Run {n}:'")
+        set_number(page, "δ step (deg, + port)", angle)
+        wait_run(page, n)
+        page.wait_for_function("window.__lat.target === null", timeout=30_000)
+        out.append(page.evaluate("window.__lat.results[window.__lat.results.length - 1]"))
+        assert session.current is not None
+        assert session.current.series.rudder_command_deg[-1] == pytest.approx(angle)
+    return out
+
+
 def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     page, session = open_tab(browser, dashboard)
     shot(page, "01_loaded_naval_step10")
@@ -132,17 +148,7 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     # input event to the status text of the new run (set in the same atomic update as the plot data), so
     # Playwright's overhead is not counted.
     page.evaluate(LATENCY_PROBE)
-    latencies = []
-    n = session.runs_done
-    for angle in (15, 20, 25, 30, 25):
-        n += 1
-        page.evaluate(f"window.__lat.target = 'Run {n}:'")
-        set_number(page, "δ step (deg, + port)", angle)
-        wait_run(page, n)
-        page.wait_for_function("window.__lat.target === null", timeout=30_000)
-        latencies.append(page.evaluate("window.__lat.results[window.__lat.results.length - 1]"))
-        assert session.current is not None
-        assert session.current.series.rudder_command_deg[-1] == pytest.approx(angle)
+    latencies = timed_rudder_changes(page, session, (15, 20, 25, 30, 25))
     print(
         f"control change -> updated plots in the browser (SwiftShader, playback running): median "
         f"{statistics.median(latencies):.0f} ms (runs: {', '.join(f'{x:.0f}' for x in latencies)} ms); "
@@ -152,20 +158,14 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     # software renderer is not busy with frames (the share of the latency above that SwiftShader costs)
     page.get_by_role("button", name="Pause").click()
     page.wait_for_timeout(500)
-    paused = []
-    for angle in (20, 25, 20, 25):
-        n += 1
-        page.evaluate(f"window.__lat.target = 'Run {n}:'")
-        set_number(page, "δ step (deg, + port)", angle)
-        wait_run(page, n)
-        page.wait_for_function("window.__lat.target === null", timeout=30_000)
-        paused.append(page.evaluate("window.__lat.results[window.__lat.results.length - 1]"))
-        assert not session.playback.playing and session.playback.time_s > 0.0
+    paused = timed_rudder_changes(page, session, (20, 25, 20, 25))
+    assert not session.playback.playing and session.playback.time_s > 0.0
     print(
         f"control change -> updated plots in the browser, playback paused: median "
         f"{statistics.median(paused):.0f} ms (runs: {', '.join(f'{x:.0f}' for x in paused)} ms)"
     )
     page.get_by_role("button", name="Play").click()
+    n = session.runs_done
     assert session.current is not None
     r25 = session.current.series.yaw_rate_deg_s[-1]
     assert r25 < r10 < 0  # the plots' data: a faster port turn
