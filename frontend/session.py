@@ -250,7 +250,8 @@ class Session:
         @sp.test.on_update
         def _(_: viser.GuiEvent) -> None:
             if self.study is not None:
-                self._study_bars = sp.show(self.study, sp.selected_test())
+                self._study_bars = sensitivity_panel.bar_layout(self.study, sp.selected_test(), len(sp.bars))
+                sp.show(self.study, sp.selected_test())
 
         for i, group in enumerate(sp.bars):
 
@@ -522,13 +523,13 @@ class Session:
                 )
                 resp = self.api.manoeuvre(req)
                 self.manoeuvre = resp
-                m.show(resp)
-                if m.play.value and resp.time_s and resp.series is not None:
-                    self._play(run_from(resp.time_s, resp.series.model_dump()), resp.time_s[-1])
+                if m.play.value and resp.time_s and resp.series is not None:  # 3D and plots first, then
+                    self._play(run_from(resp.time_s, resp.series.model_dump()), resp.time_s[-1])  # the text
                     self.status.content = (
                         f"Manoeuvre: {manoeuvres_panel.KIND_LABELS[kind]} ({req.side}), "
                         f"{len(resp.time_s)} samples, backend {resp.compute_ms:.0f} ms — playing in 3D"
                     )
+                m.show(resp)
             self._clear_error()
         except ApiError as err:
             m.text.content = f"⚠ {err}"
@@ -576,8 +577,9 @@ class Session:
                         f": {answer.message}" if answer.message else ""
                     )
                     return
-            self.study = answer
-            self._study_bars = sp.show(answer, sp.selected_test())
+            self._study_bars = sensitivity_panel.bar_layout(answer, sp.selected_test(), len(sp.bars))
+            self.study = answer  # before the bars appear, so a click at once finds them
+            sp.show(answer, sp.selected_test())
         except sensitivity_panel.ChangesError as err:
             sp.text.content = f"⚠ {err}"
             self._notify_error("Check the changes", str(err))

@@ -143,6 +143,11 @@ def md(text: str) -> str:
     return text.replace("|", "\\|")
 
 
+def bar_layout(resp: SensitivityResponse, test: str, rows: int = BAR_ROWS) -> list[tuple[str, list[float]]]:
+    """(parameter, changes) of each clickable bar row: the ``rows`` most influential parameters."""
+    return [(r.parameter, list(resp.changes_percent)) for r in ranked(resp, test)[:rows]]
+
+
 def what_if(settings: Settings, test: str, parameter: str, change: float) -> Settings:
     """The Run tab's settings for one bar: the study's test command, the parameter changed alone."""
     base = replace(
@@ -178,18 +183,15 @@ class SensitivityPanel:
         """Table, chart and clickable bars for ``test``; returns what each bar row holds."""
         self.text.content = table_markdown(resp, test)
         self.plot.figure = figure(resp, test)
-        layout = []
-        top = ranked(resp, test)[: len(self.bars)]
+        layout = bar_layout(resp, test, len(self.bars))
         for i, group in enumerate(self.bars):
-            if i >= len(top):
+            if i >= len(layout):
                 group.visible = False
                 continue
-            name = top[i].parameter
-            changes = list(resp.changes_percent)
-            group.label = f"{top[i].rank}. {name}"
+            name, changes = layout[i]
+            group.label = f"{i + 1}. {name}"
             group.options = tuple(bar_label(row_for(resp, test, name, c)) for c in changes)
             group.visible = True
-            layout.append((name, changes))
         return layout
 
 

@@ -72,7 +72,7 @@ def test_session_runs_a_manoeuvre_and_the_report(session: Session) -> None:
     m.kind.value = panel.KIND_LABELS["zigzag"]  # as the user picking it
     assert m.rudder.value == 10.0 and m.heading.visible and m.rudder.visible
     session._start_manoeuvre(report=False)  # the button's callback
-    wait_for(session, lambda: session.manoeuvre is not None)
+    wait_for(session, lambda: session.manoeuvre is not None and not m.run.disabled)  # the job has ended
     resp = session.manoeuvre
     assert resp is not None and resp.kind == "zigzag" and resp.time_s is not None
     assert "overshoot 1" in m.text.content and "10/10 zig-zag first overshoot" in m.text.content
@@ -81,7 +81,7 @@ def test_session_runs_a_manoeuvre_and_the_report(session: Session) -> None:
     assert session.current_run.time_s[-1] == pytest.approx(resp.time_s[-1])
     assert session.scrub.max == pytest.approx(resp.time_s[-1])
     session._start_manoeuvre(report=True)
-    wait_for(session, lambda: session.report is not None)
+    wait_for(session, lambda: session.report is not None and not m.run.disabled)
     rep: ReportResponse = session.report  # type: ignore[assignment]
     assert len(rep.criteria) == 6
     assert "✗ **fail**" in m.text.content  # the naval vessel's tactical diameter: 6.5 L > 5 L
