@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import httpx
 import pytest
@@ -19,18 +20,28 @@ def post(client: httpx.Client, body: object) -> httpx.Response:
     return client.post("/sensitivity", json=body)
 
 
-def wait(client: httpx.Client, job_id: str, timeout: float = 120.0) -> list[SensitivityJob]:
-    """Poll until the job is finished; every answer, in order."""
+POLL_S = 0.02  # a job's state is only seen by asking: the interval between two GETs, not a wait for time
+
+
+def poll(
+    client: httpx.Client, job_id: str, until: Callable[[SensitivityJob], bool], timeout: float = 120.0
+) -> list[SensitivityJob]:
+    """GET the job until ``until`` holds for it (or fail after ``timeout``); every answer, in order."""
     seen = []
     deadline = time.monotonic() + timeout
     while True:
         resp = client.get(f"/sensitivity/{job_id}")
         assert resp.status_code == 200, resp.text
         seen.append(SensitivityJob.model_validate(resp.json()))
-        if seen[-1].status in ("done", "cancelled", "failed"):
+        if until(seen[-1]):
             return seen
         assert time.monotonic() < deadline, seen[-1]
-        time.sleep(0.02)
+        time.sleep(POLL_S)
+
+
+def wait(client: httpx.Client, job_id: str, timeout: float = 120.0) -> list[SensitivityJob]:
+    """Poll until the job is finished; every answer, in order."""
+    return poll(client, job_id, lambda j: j.status in ("done", "cancelled", "failed"), timeout)
 
 
 def check_error(resp: httpx.Response, status: int, field: str, words: str) -> None:
@@ -139,16 +150,16 @@ def test_cancel_sensitivity_job_stops_it(client: httpx.Client) -> None:
     job = SensitivityJob.model_validate(
         post(client, {"vessel": "naval_vessel", "changes_percent": changes}).json()
     )
-    deadline = time.monotonic() + 60
-    while SensitivityJob.model_validate(client.get(f"/sensitivity/{job.job_id}").json()).runs_done == 0:
-        assert time.monotonic() < deadline
-        time.sleep(0.02)
+    poll(client, job.job_id, lambda j: j.runs_done > 0, timeout=60)
     resp = client.delete(f"/sensitivity/{job.job_id}")
     assert resp.status_code == 200, resp.text
     cancelled = SensitivityJob.model_validate(resp.json())
     assert cancelled.status == "cancelled" and 0 < cancelled.runs_done < cancelled.runs == 5402
     assert cancelled.rows_total == len(cancelled.rows) > 0 and cancelled.progress < 1.0
-    time.sleep(0.3)
+    # the registry runs its jobs one after another on one worker: once a small job queued after the
+    # cancel has finished, the cancelled one has certainly stopped working
+    small = SensitivityJob.model_validate(post(client, {**SMALL, "mode": "job"}).json())
+    assert wait(client, small.job_id)[-1].status == "done"
     later = SensitivityJob.model_validate(client.get(f"/sensitivity/{job.job_id}").json())
     assert later.status == "cancelled" and later.runs_done == cancelled.runs_done
     again = client.delete(f"/sensitivity/{job.job_id}")  # idempotent
