@@ -11,6 +11,7 @@ import pytest
 from backend.ships import sensitivity
 from backend.ships.vessels import get_vessel
 from shared_models.sensitivity import SensitivityJob, SensitivityOptions, SensitivityResponse
+from tests.api.test_bad_input import check as check_error  # the one error-body check of the API tests
 
 SMALL = {"vessel": "naval_vessel", "parameters": ["N_|u|r", "K_p"], "changes_percent": [-50, 0, 50]}
 EQ_59 = {"N_|u|v", "N_|u|r", "N_r|v|", "K_|u|v", "K_ur", "Y_|u|v", "Y_ur"}
@@ -42,14 +43,6 @@ def poll(
 def wait(client: httpx.Client, job_id: str, timeout: float = 120.0) -> list[SensitivityJob]:
     """Poll until the job is finished; every answer, in order."""
     return poll(client, job_id, lambda j: j.status in ("done", "cancelled", "failed"), timeout)
-
-
-def check_error(resp: httpx.Response, status: int, field: str, words: str) -> None:
-    assert resp.status_code == status, resp.text
-    body = resp.json()
-    assert set(body) == {"detail", "errors"}
-    assert any(e["field"] == field for e in body["errors"]), body
-    assert words.lower() in (body["detail"] + " ".join(e["message"] for e in body["errors"])).lower(), body
 
 
 def test_create_sensitivity_small_study_answers_at_once(client: httpx.Client) -> None:
