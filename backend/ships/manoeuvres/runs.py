@@ -174,6 +174,30 @@ def _turn_means(result: simulate.SimulationResult, turned: np.ndarray, t_end: fl
     return float(np.mean(r[last])), float(np.mean(r[before]))
 
 
+def _steady_turn_end(
+    result: simulate.SimulationResult, turned: np.ndarray, t_execute: float
+) -> tuple[float | None, bool]:
+    """(time of the first whole turn, from the second on, whose mean yaw rate is within
+    :data:`STEADY_TOLERANCE` of the turn before; True) or (the last whole turn of the run; False)."""
+    t_end = None
+    if "r" not in result.series:
+        return None, False
+    for turns in range(int(TURNS_FOR_STEADY), MAX_TURNS + 1):
+        t_turn = metrics.first_crossing(result.time, turned, turns * 2.0 * math.pi, t_execute)
+        if t_turn is None:
+            break
+        t_end = t_turn
+        last, before = _turn_means(result, turned, t_turn)
+        if abs(last - before) <= STEADY_TOLERANCE * abs(last):
+            return t_end, True
+    return t_end, False
+
+
+def turned_at(result: simulate.SimulationResult, turned: np.ndarray, t: float) -> float:
+    """Whole turns of heading change at time ``t``."""
+    return round(float(np.interp(t, result.time, turned)) / (2.0 * math.pi))
+
+
 def turning_circle(setup: Setup, side: str = "port", rudder: float | None = None) -> Outcome:
     """Rudder to ``rudder`` (default 35 deg or the limit) after the approach; runs full turns until the
     mean yaw rate of the last turn differs from the turn before by less than :data:`STEADY_TOLERANCE`
@@ -183,27 +207,21 @@ def turning_circle(setup: Setup, side: str = "port", rudder: float | None = None
     rudder = min(math.radians(TURNING_RUDDER_DEG), setup.max_rudder()) if rudder is None else rudder
     _check_rudder(setup, rudder)
     command = commands.Step(sign * rudder, setup.approach)
-    duration = min(_turn_duration(setup, MAX_TURNS), MAX_DURATION)
-    while True:
+    duration = min(_turn_duration(setup, TURNS_FOR_STEADY + 1.0), MAX_DURATION)
+    while True:  # the run grows (doubling) only while its turns are not yet steady
         result = setup.run(command, duration)
         s = result.series
         turned = np.abs(s["psi"] - s["psi"][0])
-        if turned[-1] >= MAX_TURNS * 2.0 * math.pi or result.status != "ok" or duration >= MAX_DURATION:
+        t_end, steady = _steady_turn_end(result, turned, setup.approach)
+        reached_max = turned[-1] >= MAX_TURNS * 2.0 * math.pi
+        if steady or reached_max or result.status != "ok" or duration >= MAX_DURATION:
             break
         duration = min(2.0 * duration, MAX_DURATION)
     messages = list(_diverged(result))
-    t_end = None
-    for turns in range(int(TURNS_FOR_STEADY), MAX_TURNS + 1):
-        t_turn = metrics.first_crossing(result.time, turned, turns * 2.0 * math.pi, setup.approach)
-        if t_turn is None or "r" not in s:
-            break
-        t_end = t_turn
-        last, before = _turn_means(result, turned, t_turn)
-        if abs(last - before) <= STEADY_TOLERANCE * abs(last):
-            break
-    else:
+    if t_end is not None and not steady:
         messages.append(
-            f"the yaw rate was still changing after {MAX_TURNS} turns: steady values are approximate"
+            f"the yaw rate was still changing after {turned_at(result, turned, t_end):.0f} turns: steady "
+            "values are approximate"
         )
     if t_end is not None:
         result = _trim(result, t_end)
