@@ -1,10 +1,10 @@
-"""``python -m backend [--host H] [--port P]``: the REST service on uvicorn."""
+"""``python -m backend [--host H] [--port P]``: the REST service on uvicorn (``backend/api/server.py``)."""
 
 from __future__ import annotations
 
 import argparse
 
-import uvicorn
+from backend.api import server
 
 
 def main() -> None:
@@ -13,9 +13,10 @@ def main() -> None:
     parser.add_argument("--port", type=int, default=8000)
     args = parser.parse_args()
     print(
-        f"RudderLab API: http://{args.host}:{args.port}/api/v1  (docs: http://{args.host}:{args.port}/docs)"
+        f"RudderLab API: http://{args.host}:{args.port}/api/v1  (docs: http://{args.host}:{args.port}/docs)",
+        flush=True,
     )
-    uvicorn.run("backend.api.app:app", host=args.host, port=args.port, log_level="info")
+    server.serve(server.ServerSettings.from_env(args.host, args.port))
 
 
 if __name__ == "__main__":

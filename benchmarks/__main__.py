@@ -87,12 +87,12 @@ def main() -> None:
         batch = _median_ms(
             lambda vid=vessel_id, v=variants: simulate.simulate_batch(vid, step, v), args.batch_repeat
         )
-        from backend.ships import linearize
+        from backend.ships import analysis, linearize
 
         values = vessel.table.published
 
         def full_linearisation(v=vessel, vals=values) -> None:  # type: ignore[no-untyped-def]
-            linearize.analyse(v, vals, v.nominal_speed, "numeric", 200)
+            analysis.analyse(v, vals, v.nominal_speed, "numeric", 200)
             linearize.linearize(v, vals, v.nominal_speed, "analytic")
 
         lin = _median_ms(full_linearisation, args.repeat)

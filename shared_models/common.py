@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated, Any
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -18,6 +18,22 @@ def unit(u: str) -> dict[str, Any]:
     return {"units": u}
 
 
+MAX_NAME_LENGTH = 64
+MAX_OVERRIDES = 200
+
+VesselId = Annotated[
+    str,
+    Field(min_length=1, max_length=MAX_NAME_LENGTH, description="Vessel id, see GET /api/v1/vessels."),
+]
+ParameterName = Annotated[str, Field(min_length=1, max_length=MAX_NAME_LENGTH)]
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+
+
+def overrides_field(description: str) -> Any:
+    """``parameters`` / ``parameter_scale``: at most :data:`MAX_OVERRIDES` names of at most 64 characters."""
+    return Field(default_factory=dict, max_length=MAX_OVERRIDES, description=description)
+
+
 class ErrorItem(Schema):
     field: str = Field(description="Dotted path of the offending field, e.g. 'rudder.angle_deg'.")
     message: str = Field(description="What is wrong and what is allowed.")
@@ -28,6 +44,31 @@ class ErrorBody(Schema):
     errors: list[ErrorItem] = Field(default_factory=list, description="One entry per offending field.")
 
 
+class Limits(Schema):
+    """The published limits of one request; beyond them a request is refused with 422 (413 for the body)
+    before any computation starts."""
+
+    max_body_bytes: int = Field(description="Largest request body (413 beyond).")
+    max_duration_s: float = Field(description="Longest run.", json_schema_extra=unit("s"))
+    min_sample_time_s: float = Field(description="Shortest sample time.", json_schema_extra=unit("s"))
+    max_samples_per_run: int = Field(description="Output samples of one run.")
+    max_steps_per_run: int = Field(
+        description="RK4 steps of one run, the steering servo's sub-steps included (the step is at most "
+        "0.1 s and at most T_delta / 2)."
+    )
+    max_batch_runs: int = Field(description="Runs in one POST /simulations/batch.")
+    max_batch_samples: int = Field(description="Output samples of a whole batch, all runs together.")
+    max_batch_steps: int = Field(description="RK4 steps of a whole batch, all runs together.")
+    compute_slots: int = Field(description="Computations that run at once.")
+    compute_queue: int = Field(
+        description="Computations that may wait for a slot; beyond, 503 with Retry-After."
+    )
+    request_deadline_s: float = Field(
+        description="A computation still running after this is stopped (503).", json_schema_extra=unit("s")
+    )
+
+
 class Health(Schema):
     status: str = Field(description="'ok' when the service answers.")
     version: str = Field(description="RudderLab version.")
+    limits: Limits | None = Field(None, description="The published limits of a request.")

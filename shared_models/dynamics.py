@@ -7,13 +7,9 @@ States not given are those of straight running at the approach speed (a shaft sp
 
 from __future__ import annotations
 
-from typing import Annotated
-
 from pydantic import Field
 
-from shared_models.common import Schema, unit
-
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+from shared_models.common import Finite, ParameterName, Schema, VesselId, overrides_field, unit
 
 
 class State(Schema):
@@ -68,7 +64,7 @@ class State(Schema):
 
 
 class DynamicsRequest(Schema):
-    vessel: str = Field(description="Vessel id, see GET /api/v1/vessels.")
+    vessel: VesselId
     state: State = Field(description="The state at which the right-hand side is evaluated.")
     rudder_rad: float = Field(
         allow_inf_nan=False,
@@ -85,12 +81,11 @@ class DynamicsRequest(Schema):
         description="Thrust balances straight running at this speed (null: the nominal speed).",
         json_schema_extra=unit("m/s"),
     )
-    parameters: dict[str, Finite] = Field(
-        default_factory=dict,
-        description="Absolute parameter overrides by name, each in its unit (see GET /api/v1/vessels/{id}).",
+    parameters: dict[ParameterName, Finite] = overrides_field(
+        "Absolute parameter overrides by name, each in its unit (see GET /api/v1/vessels/{id})."
     )
-    parameter_scale: dict[str, Finite] = Field(
-        default_factory=dict, description="Multipliers by parameter name, applied after `parameters`."
+    parameter_scale: dict[ParameterName, Finite] = overrides_field(
+        "Multipliers by parameter name, applied after `parameters`."
     )
 
 

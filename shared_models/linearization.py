@@ -9,18 +9,17 @@ has no state for (roll of a 3-DOF ship, sway of a Nomoto model), is null: absent
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Literal
 
 from pydantic import Field
 
-from shared_models.common import Schema, unit
+from shared_models.common import Finite, ParameterName, Schema, VesselId, overrides_field, unit
 
-Finite = Annotated[float, Field(allow_inf_nan=False)]
 Complex = list[float]  # [re, im]
 
 
 class LinearizationRequest(Schema):
-    vessel: str = Field(description="Vessel id, see GET /api/v1/vessels.")
+    vessel: VesselId
     speed_m_s: float | None = Field(
         None,
         gt=0.0,
@@ -29,12 +28,11 @@ class LinearizationRequest(Schema):
         description="Straight running at this speed (null: nominal); the thrust holds it.",
         json_schema_extra=unit("m/s"),
     )
-    parameters: dict[str, Finite] = Field(
-        default_factory=dict,
-        description="Absolute parameter overrides by name, each in its unit (see GET /api/v1/vessels/{id}).",
+    parameters: dict[ParameterName, Finite] = overrides_field(
+        "Absolute parameter overrides by name, each in its unit (see GET /api/v1/vessels/{id})."
     )
-    parameter_scale: dict[str, Finite] = Field(
-        default_factory=dict, description="Multipliers by parameter name, applied after `parameters`."
+    parameter_scale: dict[ParameterName, Finite] = overrides_field(
+        "Multipliers by parameter name, applied after `parameters`."
     )
     method: Literal["numeric", "analytic"] = Field(
         "numeric",

@@ -10,8 +10,8 @@ from typing import Any, Literal
 
 from pydantic import Field
 
-from shared_models.common import Schema, unit
-from shared_models.simulation import Finite, Series, SteeringOverride
+from shared_models.common import Finite, ParameterName, Schema, VesselId, overrides_field, unit
+from shared_models.simulation import Series, SteeringOverride
 
 ManoeuvreKind = Literal["turning_circle", "zigzag", "initial_turning", "pullout", "spiral"]
 Side = Literal["port", "starboard"]
@@ -24,7 +24,7 @@ def _opt(description: str, units: str, **kw: Any) -> Any:
 class ManoeuvreSettings(Schema):
     """What every manoeuvre request shares: approach speed, sampling and the what-if parameters."""
 
-    vessel: str = Field(description="Vessel id, see GET /api/v1/vessels.")
+    vessel: VesselId
     speed_m_s: float | None = Field(
         None,
         ge=0.1,
@@ -52,8 +52,8 @@ class ManoeuvreSettings(Schema):
     steering: SteeringOverride | None = Field(
         None, description="Steering machine settings (null: the vessel's). Its max angle bounds rudder_deg."
     )
-    parameters: dict[str, Finite] = Field(default_factory=dict, description="Absolute values, in each unit.")
-    parameter_scale: dict[str, Finite] = Field(default_factory=dict, description="Multipliers.")
+    parameters: dict[ParameterName, Finite] = overrides_field("Absolute values, in each unit.")
+    parameter_scale: dict[ParameterName, Finite] = overrides_field("Multipliers.")
 
 
 class ManoeuvreRequest(ManoeuvreSettings):

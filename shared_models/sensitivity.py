@@ -6,7 +6,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field
 
-from shared_models.common import Schema, unit
+from shared_models.common import ParameterName, Schema, VesselId, unit
 
 DEFAULT_CHANGES_PERCENT = (-50.0, -10.0, 10.0, 50.0)
 MAX_STUDY_DURATION_S = 3600.0
@@ -19,13 +19,12 @@ Change = Annotated[
     float,
     Field(gt=-100.0, le=1000.0, allow_inf_nan=False, json_schema_extra=unit("%")),
 ]
-ParameterName = Annotated[str, Field(min_length=1, max_length=100)]
 
 
 class SensitivityRequest(Schema):
     """Every listed parameter changed alone by every listed percentage, under every listed test."""
 
-    vessel: str = Field(description="Vessel id, see GET /api/v1/vessels.")
+    vessel: VesselId
     parameters: list[ParameterName] | None = Field(
         None,
         min_length=1,

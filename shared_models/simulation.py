@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import math
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Discriminator, Field, Tag, model_validator
 
-from shared_models.common import Schema, unit
+from shared_models.common import Finite, ParameterName, Schema, VesselId, overrides_field, unit
 
 MAX_SAMPLES = 200_000
 MAX_DURATION_S = 7200.0
@@ -131,8 +131,35 @@ class TimeSeriesCommand(Schema):
         return self
 
 
+COMMANDS: dict[str, type[Schema]] = {
+    "step": StepCommand,
+    "sine": SineCommand,
+    "chirp": ChirpCommand,
+    "zigzag": ZigZagCommand,
+    "timeseries": TimeSeriesCommand,
+}
+"""Every rudder command kind and its schema: the union below and the API's error paths derive from it."""
+
+
+def _rudder_kind(value: Any) -> str | None:
+    """The command's tag; a JSON object without ``kind`` is a step (its documented default)."""
+    if isinstance(value, dict):
+        kind = value.get("kind", "step")
+        return kind if isinstance(kind, str) else None
+    return getattr(value, "kind", None)
+
+
 RudderCommand = Annotated[
-    StepCommand | SineCommand | ChirpCommand | ZigZagCommand | TimeSeriesCommand, Field(discriminator="kind")
+    Annotated[StepCommand, Tag("step")]
+    | Annotated[SineCommand, Tag("sine")]
+    | Annotated[ChirpCommand, Tag("chirp")]
+    | Annotated[ZigZagCommand, Tag("zigzag")]
+    | Annotated[TimeSeriesCommand, Tag("timeseries")],
+    Discriminator(
+        _rudder_kind,
+        custom_error_type="rudder_kind",
+        custom_error_message=f"kind must be one of: {', '.join(COMMANDS)} (default: step)",
+    ),
 ]
 
 
@@ -165,11 +192,8 @@ class SteeringOverride(Schema):
     )
 
 
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-
-
 class SimulationRequest(Schema):
-    vessel: str = Field(description="Vessel id, see GET /api/v1/vessels.")
+    vessel: VesselId
     duration_s: float = Field(
         150.0,
         gt=0.0,
@@ -206,8 +230,8 @@ class SimulationRequest(Schema):
     steering: SteeringOverride | None = Field(
         None, description="Steering machine settings for this run (null: the vessel's)."
     )
-    parameters: dict[str, Finite] = Field(default_factory=dict, description="Absolute values, in each unit.")
-    parameter_scale: dict[str, Finite] = Field(default_factory=dict, description="Multipliers.")
+    parameters: dict[ParameterName, Finite] = overrides_field("Absolute values, in each unit.")
+    parameter_scale: dict[ParameterName, Finite] = overrides_field("Multipliers.")
     model: Literal["nonlinear", "linear"] = Field(
         "nonlinear", description="linear: the linearised model about straight running at the initial speed."
     )

@@ -39,6 +39,19 @@ class ParameterInfo(Schema):
         "or model (a choice of model variant, such as a Nomoto model's order)."
     )
     derived: bool = Field(description="True if recomputed from other parameters unless overridden.")
+    admissible: str = Field(
+        description="The values the model admits, e.g. '> 0', '>= 0.01', 'in (0, 90]', 'any finite value'; "
+        "a value outside (given, scaled or derived) is refused with 422."
+    )
+    minimum: float | None = Field(None, description="Lower end of the admissible range (null: none).")
+    minimum_exclusive: bool = Field(False, description="True if the lower end itself is not admitted.")
+    maximum: float | None = Field(None, description="Upper end of the admissible range (null: none).")
+    maximum_exclusive: bool = Field(False, description="True if the upper end itself is not admitted.")
+    unused: str | None = Field(
+        None,
+        description="Why this vessel's model does not use the parameter (null: it does); overriding or "
+        "scaling an unused parameter is refused with 422, since it would change nothing.",
+    )
 
 
 class SteeringInfo(Schema):

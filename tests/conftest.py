@@ -26,7 +26,9 @@ def api_url() -> Iterator[str]:
         [sys.executable, "-m", "backend", "--port", str(port)],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
-        env=dict(os.environ, PYTHONUNBUFFERED="1"),
+        # room for the tests' 20 concurrent requests in the compute queue (tests/api/test_limits.py
+        # checks the 503 of a full queue on a server of its own)
+        env=dict(os.environ, PYTHONUNBUFFERED="1", RUDDERLAB_COMPUTE_QUEUE="64"),
     )
     url = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 60

@@ -11,7 +11,7 @@ from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 
 from backend import __version__
-from backend.api import errors, jobs
+from backend.api import compute, errors, jobs
 from backend.api.routes import dynamics, health, linearizations, manoeuvres, sensitivity, simulations, vessels
 from backend.ships import simulate
 
@@ -26,12 +26,15 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
     threading.Thread(target=simulate.warm_up, name="rudderlab-warm-up", daemon=True).start()
     yield
     app.state.sensitivity_jobs.shutdown()
+    app.state.gate.shutdown()
 
 
 def create_app(
-    cors_origins: str | None = None, sensitivity_settings: jobs.SensitivitySettings | None = None
+    cors_origins: str | None = None,
+    sensitivity_settings: jobs.SensitivitySettings | None = None,
+    gate_settings: compute.GateSettings | None = None,
 ) -> FastAPI:
-    """The app; ``sensitivity_settings`` None reads them from the environment (``jobs.py``)."""
+    """The app; settings left None are read from the environment (``jobs.py``, ``compute.py``)."""
     app = FastAPI(
         title="RudderLab",
         version=__version__,
@@ -52,13 +55,14 @@ def create_app(
         allow_methods=["GET", "POST", "DELETE"],
         allow_headers=["*"],
     )
-    app.add_middleware(errors.BodySizeLimit)
+    app.add_middleware(errors.RequestGuard)  # outermost: request ids, the body read within its limits
     errors.install(app)
     for module in (health, vessels, simulations, linearizations, dynamics, manoeuvres, sensitivity):
         app.include_router(module.router, prefix=API_PREFIX)
     # per app, so that nothing is shared between two apps (tests) and jobs die with their app
     app.state.sensitivity_jobs = jobs.JobRegistry()
     app.state.sensitivity_settings = sensitivity_settings or jobs.SensitivitySettings.from_env()
+    app.state.gate = compute.Gate(gate_settings or compute.GateSettings.from_env())
     return app
 
 

@@ -1,7 +1,8 @@
 """Background sensitivity studies: an in-memory, thread-safe registry of jobs run one at a time.
 
 A job integrates its study chunk by chunk (:func:`backend.ships.sensitivity.iter_study`); between chunks
-it publishes its rows and progress and looks at its cancel flag, so a DELETE stops it within one chunk.
+it publishes its rows and progress. Its :class:`~backend.ships.work.Budget` is looked at between chunks of
+RK4 steps inside each batch too, so a DELETE stops it within about 40 ms of compute, whatever the study.
 The registry is bounded: at most ``max_pending`` jobs queued or running (more are refused), at most
 ``max_jobs`` kept in all; a finished job is forgotten ``ttl_s`` after it ends, or earlier (oldest first)
 when room is needed. One registry per application: nothing is shared between apps or requests.
@@ -9,6 +10,7 @@ when room is needed. One registry per application: nothing is shared between app
 
 from __future__ import annotations
 
+import logging
 import os
 import queue
 import threading
@@ -16,7 +18,10 @@ import time
 import uuid
 from dataclasses import dataclass, field
 
-from backend.ships import sensitivity
+from backend.ships import sensitivity, work
+from backend.ships.errors import CancelledError
+
+log = logging.getLogger("rudderlab.jobs")
 
 MAX_JOBS = 32
 MAX_PENDING = 4
@@ -69,7 +74,7 @@ class Job:
     message: str | None = None
     compute_s: float = 0.0
     finished_at: float | None = None  # time.monotonic()
-    cancel: threading.Event = field(default_factory=threading.Event)
+    budget: work.Budget = field(default_factory=work.Budget)
     finished: threading.Event = field(default_factory=threading.Event)
     lock: threading.Lock = field(default_factory=threading.Lock)
 
@@ -159,7 +164,7 @@ class JobRegistry:
         job = self.get(job_id)
         if job is None:
             return None
-        job.cancel.set()
+        job.budget.cancel("the job was cancelled")
         with job.lock:
             if job.status == "queued":
                 job.status = "cancelled"
@@ -202,19 +207,22 @@ class JobRegistry:
         t0 = time.perf_counter()
         try:
             chunk_runs = max(1, self.chunk_steps // max(1, job.study.steps_per_run))
-            for chunk in sensitivity.iter_study(job.study, chunk_runs):
+            for chunk in sensitivity.iter_study(job.study, chunk_runs, job.budget):
                 with job.lock:
                     if chunk.baseline is not None:
                         job.baselines.append(chunk.baseline)
                     job.rows.extend(chunk.rows)
                     job.runs_done += chunk.runs
                     job.compute_s = time.perf_counter() - t0
-                if job.cancel.is_set():
+                if job.budget.cancelled:
                     break
-            stopped = job.cancel.is_set() and job.runs_done < job.study.n_runs
+            stopped = job.budget.cancelled and job.runs_done < job.study.n_runs
             status, message = ("cancelled" if stopped else "done"), None
-        except Exception as err:  # a bug or an unbuildable variant: report it, keep the worker alive
-            status, message = "failed", f"{type(err).__name__}: {err}"
+        except CancelledError:
+            status, message = "cancelled", None
+        except Exception as err:  # a bug: report it as failed, log it, keep the worker alive
+            log.error("sensitivity job %s failed", job.id, exc_info=err)
+            status, message = "failed", f"internal error ({type(err).__name__}); the job id is {job.id}"
         with job.lock:
             job.status = status
             job.message = message

@@ -12,16 +12,10 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from backend.ships.errors import CommandError as CommandError  # re-exported: its home was here
+
 STEP, SINE, CHIRP, ZIGZAG, TIMESERIES = 0, 1, 2, 3, 4
 MAX_ANGLE = math.pi / 2  # +-90 deg: any command beyond is an input error, not something to clamp
-
-
-class CommandError(ValueError):
-    """A command field is out of range; ``field`` names it."""
-
-    def __init__(self, message: str, field: str) -> None:
-        super().__init__(message)
-        self.field = field
 
 
 def _finite(name: str, value: float) -> None:

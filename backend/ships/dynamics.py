@@ -16,12 +16,14 @@ Every vessel family's ``P`` starts with the steering machine: ``P[0:3] = [delta_
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
 from backend.ships import terms
+from backend.ships.errors import ModelError
 from backend.ships.forces.hull import term_sum
 from backend.ships.forces.restoring import restoring_moment
 from backend.ships.forces.rudder import add_fin_forces
@@ -88,6 +90,76 @@ class RigidBody:
         )
 
 
+# The entries of H over (u, v, p, r) as formulas of the parameter names, and for each the parameter a
+# refusal names as its field (the added mass; None: a structural zero).
+MASS_TERMS: tuple[tuple[tuple[str, str] | None, ...], ...] = (
+    (("m - X_udot", "X_udot"), None, None, None),
+    (None, ("m - Y_vdot", "Y_vdot"), ("-(m z_G + Y_pdot)", "Y_pdot"), ("m x_G - Y_rdot", "Y_rdot")),
+    (None, ("-(m z_G + K_vdot)", "K_vdot"), ("I_xx - K_pdot", "K_pdot"), ("-K_rdot", "K_rdot")),
+    (None, ("m x_G - N_vdot", "N_vdot"), ("-N_pdot", "N_pdot"), ("I_zz - N_rdot", "N_rdot")),
+)
+
+
+def check_mass_matrix(
+    H: np.ndarray, states: Sequence[str], entries: Sequence[Sequence[tuple[str, str] | None]]
+) -> None:
+    """Refuse a mass matrix the equations of motion cannot use: every entry finite, every diagonal entry
+    (the mass or inertia of a state) > 0 and the matrix positive definite (x^T H x > 0: the kinetic
+    energy of every motion is positive, which also makes H invertible). ``entries[i][j]`` is the formula
+    of ``H[i, j]`` in parameter names and the parameter a refusal names as its ``field``. Raises
+    :class:`~backend.ships.errors.ModelError`."""
+    n = len(states)
+    named = [(i, j, e) for i in range(n) for j in range(n) if (e := entries[i][j]) is not None]
+    for i, j, (formula, field) in named:
+        if not math.isfinite(H[i, j]):
+            raise ModelError(f"the mass matrix entry {formula} = {H[i, j]:g} is not finite", field=field)
+    for i in range(n):
+        formula, field = entries[i][i] or ("", "")
+        if not H[i, i] > 0.0:
+            raise ModelError(
+                f"the {states[i]} mass of the mass matrix, {formula} = {H[i, i]:g}, must be > 0 (else the "
+                f"{states[i]} acceleration opposes its force)",
+                field=field,
+            )
+    sym = 0.5 * (H + H.T)
+    for k in range(1, n):
+        try:
+            np.linalg.cholesky(sym[: k + 1, : k + 1])
+        except np.linalg.LinAlgError:
+            raise _coupling_error(H, sym, k, states, entries) from None
+
+
+def check_finite(P: np.ndarray, x0: np.ndarray) -> None:
+    """Refuse a built model whose arrays are not finite (each parameter admissible, but together far
+    outside any physical scale, so that a product overflows)."""
+    if not (np.all(np.isfinite(P)) and np.all(np.isfinite(x0))):
+        raise ModelError(
+            "the parameters give a model that is not finite (a product of them overflows): a size, mass or "
+            "coefficient is far outside its physical scale"
+        )
+
+
+def _coupling_error(
+    H: np.ndarray,
+    sym: np.ndarray,
+    k: int,
+    states: Sequence[str],
+    entries: Sequence[Sequence[tuple[str, str] | None]],
+) -> ModelError:
+    """The refusal of a mass matrix whose leading (k + 1) block is the first not positive definite: row k
+    couples too strongly; it names row k's strongest coupling (relative to the two masses)."""
+    j = max(range(k), key=lambda j: abs(sym[k, j]) / (math.sqrt(sym[k, k]) * math.sqrt(sym[j, j])))
+    pair = [(e, float(H[a, b])) for e, (a, b) in ((entries[k][j], (k, j)), (entries[j][k], (j, k))) if e]
+    field = max(pair, key=lambda eh: abs(eh[1]))[0][1] if pair else ""
+    coupling = " and ".join(dict.fromkeys(f"{e[0]} = {h:g}" for e, h in pair))
+    masses = " and ".join(f"{e[0]} = {H[i, i]:g}" for i in (j, k) if (e := entries[i][i]))
+    return ModelError(
+        f"the mass matrix over ({', '.join(states)}) is not positive definite: the {states[j]}-{states[k]} "
+        f"coupling {coupling} is too large for the masses {masses}",
+        field=field,
+    )
+
+
 def pb4_pack(
     *,
     steering: tuple[float, float, float],
@@ -111,7 +183,9 @@ def pb4_pack(
     structure = table.factors
     P = np.zeros(COEF0 + table.n_coefficients)
     P[DELTA_MAX], P[DELTA_DOT_MAX], P[SERVO_GAIN] = steering
-    P[HINV : HINV + 16] = np.linalg.inv(body.mass_matrix()).ravel()
+    H = body.mass_matrix()
+    check_mass_matrix(H, ("u", "v", "p", "r"), MASS_TERMS)
+    P[HINV : HINV + 16] = np.linalg.inv(H).ravel()
     P[MASS], P[X_G], P[Z_G] = body.m, body.x_g, body.z_g
     P[PRIME], P[LENGTH], P[RHO], P[U_NOM] = float(prime), length, rho, u_nom
     P[RHO_G_DISP], P[GM], P[BM] = rho_g_disp, gm, bm
@@ -127,6 +201,7 @@ def pb4_pack(
     forces = np.zeros(4)
     hydro_forces(x0, 0.0, P, structure, forces, np.zeros(WORK_SIZE))
     P[THRUST] = -forces[0]
+    check_finite(P, x0)
     return P, structure
 
 

@@ -87,33 +87,43 @@ def _build(rhs: Callable[..., Any]) -> Kernels:
         ts_a: np.ndarray,
         dt_out: float,
         n_sub: int,
-        n_out: int,
+        j0: int,
+        j1: int,
         lim: np.ndarray,
         out: np.ndarray,
+        cstate: np.ndarray,
     ) -> tuple[int, int, float]:
-        """Integrate; write samples ``out[j] = [z..., delta_c]``; return (n_valid, status, t_stop)."""
+        """Integrate samples ``j0 .. j1 - 1``; write ``out[j] = [z..., delta_c]``; return (n_valid, status,
+        t_stop). ``j0 = 0`` starts from ``z0``; a later ``j0`` resumes from ``out[j0 - 1]`` and the zig-zag
+        state ``cstate = [sign, reference heading, started]`` left by the previous call, so a run split
+        into chunks gives the same numbers as one call."""
         nz = z0.shape[0]
         nx = nz - 1
         i_u, i_v, i_phi, i_psi = int(lim[0]), int(lim[1]), int(lim[2]), int(lim[3])
         heel_limit, speed_limit = lim[4], lim[5]
         h = dt_out / n_sub
-        z = z0.copy()
         k1 = np.empty(nz)
         k2 = np.empty(nz)
         k3 = np.empty(nz)
         k4 = np.empty(nz)
         tmp = np.empty(nz)
         work = np.empty(WORK_SIZE)
-        zz_sign = cpar[2] if kind == ZIGZAG else 0.0
         zz_start = cpar[3] if kind == ZIGZAG else 0.0
-        zz_ref = 0.0
-        zz_started = False
-        out[0, :nz] = z
-        if kind == ZIGZAG and zz_start <= 0.0:
-            zz_ref = z[i_psi]
-            zz_started = True
-        out[0, nz] = command_value(kind, cpar, ts_t, ts_a, 0.0, zz_sign)
-        for j in range(1, n_out):
+        if j0 == 0:
+            z = z0.copy()
+            cstate[0] = cpar[2] if kind == ZIGZAG else 0.0
+            cstate[1] = 0.0
+            cstate[2] = 0.0
+            out[0, :nz] = z
+            if kind == ZIGZAG and zz_start <= 0.0:
+                cstate[1] = z[i_psi]
+                cstate[2] = 1.0
+            out[0, nz] = command_value(kind, cpar, ts_t, ts_a, 0.0, cstate[0])
+            j0 = 1
+        else:
+            z = out[j0 - 1, :nz].copy()
+        zz_sign, zz_ref, zz_started = cstate[0], cstate[1], cstate[2] > 0.0
+        for j in range(j0, j1):
             for s in range(n_sub):
                 step = (j - 1) * n_sub + s
                 t = step * h
@@ -155,7 +165,10 @@ def _build(rhs: Callable[..., Any]) -> Kernels:
                         return j, 3, t_next
             out[j, :nz] = z
             out[j, nz] = command_value(kind, cpar, ts_t, ts_a, j * dt_out, zz_sign)
-        return n_out, 0, (n_out - 1) * dt_out
+        cstate[0] = zz_sign
+        cstate[1] = zz_ref
+        cstate[2] = 1.0 if zz_started else 0.0
+        return j1, 0, (j1 - 1) * dt_out
 
     @njit(nogil=True)
     def run_batch(
@@ -168,15 +181,20 @@ def _build(rhs: Callable[..., Any]) -> Kernels:
         ts_a: np.ndarray,
         dt_out: float,
         n_sub: int,
-        n_out: int,
+        j0: int,
+        j1: int,
         lim: np.ndarray,
         OUT: np.ndarray,
+        CSTATE: np.ndarray,
         info: np.ndarray,
     ) -> None:
-        """``run`` for each row of ``Z0``/``PB``; ``info[b] = [n_valid, status, t_stop]``."""
+        """``run`` of samples ``j0 .. j1 - 1`` for each row of ``Z0``/``PB`` that has not stopped yet
+        (``info[b, 1]`` = 0); ``info[b] = [n_valid, status, t_stop]``."""
         for b in range(PB.shape[0]):
+            if j0 > 0 and info[b, 1] != 0.0:
+                continue
             n_valid, status, t_stop = run(
-                Z0[b], PB[b], S, kind, cpar, ts_t, ts_a, dt_out, n_sub, n_out, lim, OUT[b]
+                Z0[b], PB[b], S, kind, cpar, ts_t, ts_a, dt_out, n_sub, j0, j1, lim, OUT[b], CSTATE[b]
             )
             info[b, 0] = n_valid
             info[b, 1] = status

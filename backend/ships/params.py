@@ -13,19 +13,45 @@ from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
+from backend.ships.errors import ParameterError, UnknownNameError
+
 Values = Mapping[str, float]
 
+__all__ = ["ANY", "NON_NEGATIVE", "POSITIVE", "Parameter", "ParameterError", "ParameterTable", "Range"]
 
-class ParameterError(ValueError):
-    """A parameter override names an unknown parameter or gives an unusable value.
 
-    ``field`` names the offending parameter (for the API's error body); ``allowed`` lists the valid names.
-    """
+@dataclass(frozen=True)
+class Range:
+    """The admissible values of a parameter: ``lo`` .. ``hi``, each end open or closed. Every value must
+    also be finite."""
 
-    def __init__(self, message: str, field: str, allowed: tuple[str, ...] = ()) -> None:
-        super().__init__(message)
-        self.field = field
-        self.allowed = allowed
+    lo: float = -math.inf
+    hi: float = math.inf
+    lo_open: bool = False
+    hi_open: bool = False
+
+    def __contains__(self, x: object) -> bool:
+        if not isinstance(x, int | float) or not math.isfinite(x):
+            return False
+        above = x > self.lo if self.lo_open else x >= self.lo
+        below = x < self.hi if self.hi_open else x <= self.hi
+        return above and below
+
+    @property
+    def text(self) -> str:
+        """``any finite value``, ``> 0``, ``>= 0.01``, ``in (0, 90]``."""
+        if self.lo == -math.inf and self.hi == math.inf:
+            return "any finite value"
+        if self.hi == math.inf:
+            return f"{'>' if self.lo_open else '>='} {self.lo:g}"
+        if self.lo == -math.inf:
+            return f"{'<' if self.hi_open else '<='} {self.hi:g}"
+        return f"in {'(' if self.lo_open else '['}{self.lo:g}, {self.hi:g}{')' if self.hi_open else ']'}"
+
+
+ANY = Range()
+POSITIVE = Range(0.0, lo_open=True)
+NON_NEGATIVE = Range(0.0)
 
 
 @dataclass(frozen=True)
@@ -35,6 +61,9 @@ class Parameter:
     ``value`` is the true value in ``unit`` (Table 6's ``-725.0`` in units of 1e-5 is stored as -0.00725);
     ``description`` says how the source prints it. ``derived`` computes the value from other parameters
     (listed earlier in the table); for a derived parameter ``value`` is the formula at the published inputs.
+    ``admissible`` is the range the model's equations admit (a run with a value outside is refused);
+    ``unused`` says why the vessel's model does not use the parameter (None: it does), so that overriding
+    it, which would change nothing, is refused with that reason.
     """
 
     name: str
@@ -45,6 +74,8 @@ class Parameter:
     source: str
     group: str
     derived: Callable[[Values], float] | None = None
+    admissible: Range = ANY
+    unused: str | None = None
 
 
 class ParameterTable:
@@ -63,6 +94,8 @@ class ParameterTable:
                 p.value, self._published[p.name], rel_tol=1e-12, abs_tol=0.0
             ):
                 raise ValueError(f"{p.name}: stated value {p.value} != formula {self._published[p.name]}")
+            if self._published[p.name] not in p.admissible:
+                raise ValueError(f"{p.name}: published value {p.value} is not {p.admissible.text}")
 
     def __iter__(self) -> Iterator[Parameter]:
         return iter(self._params)
@@ -88,13 +121,48 @@ class ParameterTable:
     def _check_names(self, given: Mapping[str, float], what: str) -> None:
         for name, value in given.items():
             if name not in self._by_name:
-                raise ParameterError(
-                    f"unknown parameter {name!r} in {what}; valid names: {', '.join(self.names)}",
+                shown = name if len(name) <= 40 else name[:40] + "..."
+                raise UnknownNameError(
+                    f"unknown parameter {shown!r} in {what}; valid names: {', '.join(self.names)}",
                     field=name,
                     allowed=self.names,
+                    source=what,
                 )
-            if not math.isfinite(value):
-                raise ParameterError(f"{what}[{name!r}] must be a finite number, got {value}", field=name)
+            if not isinstance(value, int | float) or not math.isfinite(value):
+                raise ParameterError(
+                    f"{what}[{name!r}] must be a finite number, got {value}", field=name, source=what
+                )
+            reason = self._by_name[name].unused
+            if reason is not None:
+                raise ParameterError(
+                    f"{what}[{name!r}]: {name} is not used by this vessel's model ({reason}), so changing "
+                    "it would change nothing",
+                    field=name,
+                    source=what,
+                )
+
+    def check(
+        self, values: Mapping[str, float], overrides: Mapping[str, float], scales: Mapping[str, float]
+    ) -> None:
+        """Every value within its parameter's admissible range; the error names where the value came from
+        (``parameter_scale`` when scaled, ``parameters`` when given, else derived from other values)."""
+        for p in self._params:
+            value = values[p.name]
+            if value in p.admissible:
+                continue
+            if p.name in scales:
+                source = "parameter_scale"
+                how = f"{p.name} x {scales[p.name]:g} = {value:g}"
+            elif p.name in overrides:
+                source, how = "parameters", f"{p.name} = {value:g}"
+            else:
+                source, how = "", f"{p.name} = {value:g}, derived from the other values,"
+            unit = f" {p.unit}" if p.unit not in ("", "1") else ""
+            raise ParameterError(
+                f"{how} is outside its admissible range: {p.name} must be {p.admissible.text}{unit}",
+                field=p.name,
+                source=source,
+            )
 
     def resolve(
         self, overrides: Mapping[str, float] | None = None, scales: Mapping[str, float] | None = None
@@ -109,7 +177,9 @@ class ParameterTable:
         scales = dict(scales or {})
         self._check_names(overrides, "parameters")
         self._check_names(scales, "parameter_scale")
-        return self._evaluate(overrides, scales)
+        values = self._evaluate(overrides, scales)
+        self.check(values, overrides, scales)
+        return values
 
     def _evaluate(self, overrides: Mapping[str, float], scales: Mapping[str, float]) -> dict[str, float]:
         values: dict[str, float] = {}
@@ -117,7 +187,10 @@ class ParameterTable:
             if p.name in overrides:
                 value = float(overrides[p.name])
             elif p.derived is not None:
-                value = float(p.derived(values))
+                try:
+                    value = float(p.derived(values))
+                except (ArithmeticError, ValueError):  # an input out of range: :meth:`check` names it
+                    value = math.nan
             else:
                 value = float(p.value)
             values[p.name] = value * float(scales.get(p.name, 1.0))

@@ -20,13 +20,16 @@ test has ``status = "baseline_diverged"``. A vessel without roll (no ``p``/``phi
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from backend.ships import commands, simulate
+from backend.ships import commands, simulate, work
+from backend.ships.errors import ModelError, ParameterError
+from backend.ships.errors import StudyError as StudyError  # re-exported: its home was here
 from backend.ships.vessels.base import Vessel
 
 DEFAULT_CHANGES_PERCENT = (-50.0, -10.0, 10.0, 50.0)
@@ -39,15 +42,6 @@ MAX_STEPS = 20_000 * 1500
 # Samples held in memory by one batch (x 8 channels x 8 bytes: about 25 MB).
 CHUNK_SAMPLES = 400_000
 LATERAL_FORCES = ("Y", "K", "N")  # the sway, roll and yaw equations: the rows of P&B Tables 1-2
-
-
-class StudyError(ValueError):
-    """A study setting is unusable; ``field`` names it (``parameters``, ``changes_percent``, ...)."""
-
-    def __init__(self, message: str, field: str, allowed: tuple[str, ...] = ()) -> None:
-        super().__init__(message)
-        self.field = field
-        self.allowed = allowed
 
 
 @dataclass(frozen=True)
@@ -106,6 +100,7 @@ class Study:
     duration: float
     sample_time: float
     speed: float
+    n_steps: int = 0  # RK4 steps of the whole study, the servo's sub-steps included (set by :func:`plan`)
 
     @property
     def runs_per_test(self) -> int:
@@ -122,13 +117,39 @@ class Study:
 
     @property
     def steps_per_run(self) -> int:
-        """RK4 steps of one run (before a faster user-set servo refines the step)."""
+        """RK4 steps of one run at the published steering servo (a faster one refines the step)."""
         n_sub = max(1, math.ceil(self.sample_time / simulate.MAX_STEP - 1e-9))
         return (self.samples_per_run - 1) * n_sub
 
-    @property
-    def n_steps(self) -> int:
-        return self.n_runs * self.steps_per_run
+
+def _check_changes(
+    vessel: Vessel, names: Sequence[str], changes: Sequence[float], speed: float
+) -> list[float]:
+    """Refuse, before anything runs, a change that takes a parameter (or a value derived from it) out of
+    its admissible range, or that gives no usable model (a mass matrix that is not positive definite), or
+    a parameter the model does not use. Returns the servo time constant T_delta of every run (in plan
+    order), for the work estimate."""
+    table = vessel.table
+    t_delta = table.published["T_delta"]
+    servo = []
+    for i, name in enumerate(names):
+        reason = table[name].unused
+        if reason is not None:
+            raise StudyError(
+                f"parameters[{i}] = {name!r} is not used by {vessel.id}'s model ({reason}): its J would be 0",
+                f"parameters.{i}",
+            )
+        for j, c in enumerate(changes):
+            try:
+                values = table.resolve({}, {name: 1.0 + c / 100.0})
+                vessel.build(values, speed)
+            except (ParameterError, ModelError) as err:
+                raise StudyError(
+                    f"changes_percent[{j}] = {c:g} % of {name} (parameters[{i}]) is refused: {err}",
+                    f"changes_percent.{j}",
+                ) from None
+            servo.append(values["T_delta"] if name == "T_delta" else t_delta)
+    return servo
 
 
 def _unique(values: Sequence[object], field: str) -> None:
@@ -200,10 +221,20 @@ def plan(
             f"x {len(changes)} changes)); at most {max_runs}",
             "parameters",
         )
+    servo = _check_changes(vessel, names, changes, approach)
+    samples = study.samples_per_run - 1
+    # each chunk runs at the finest step any of its variants needs; counted per variant, an upper bound
+    # within a chunk of equal parameters
+    steps_per_test = samples * (
+        simulate.sub_steps(sample_time, vessel.table.published["T_delta"])
+        + sum(simulate.sub_steps(sample_time, t) for t in servo)
+    )
+    study = dataclasses.replace(study, n_steps=len(test_names) * steps_per_test)
     if study.n_steps > max_steps:
         raise StudyError(
-            f"the study needs {study.n_steps} integration steps ({study.n_runs} runs x "
-            f"{study.steps_per_run}); at most {max_steps} (e.g. {max_steps // 1500} runs of 150 s at 0.1 s)",
+            f"the study needs {study.n_steps} integration steps ({study.n_runs} runs of "
+            f"{study.duration:g} s, the steering servo's sub-steps included); at most {max_steps} (e.g. "
+            f"{max_steps // 1500} runs of 150 s at 0.1 s)",
             "duration",
         )
     return study
@@ -289,9 +320,13 @@ class Chunk:
     runs: int  # runs integrated in this chunk, the nominal one included
 
 
-def iter_study(study: Study, max_chunk_runs: int | None = None) -> Iterator[Chunk]:
+def iter_study(
+    study: Study, max_chunk_runs: int | None = None, budget: work.Budget | None = None
+) -> Iterator[Chunk]:
     """Run ``study`` test by test, one :func:`simulate_batch` per chunk; rows come in plan order
-    (test, parameter, change). Stop iterating to cancel: no work is done ahead of the consumer."""
+    (test, parameter, change). Stop iterating to cancel: no work is done ahead of the consumer; a
+    ``budget`` cancelled meanwhile stops the chunk that is running (:class:`~backend.ships.errors.
+    CancelledError`)."""
     size = chunk_size(study, max_chunk_runs)
     plan_rows = [(p, c) for p in study.parameters for c in study.changes_percent]
     for test_name in study.tests:
@@ -311,6 +346,7 @@ def iter_study(study: Study, max_chunk_runs: int | None = None) -> Iterator[Chun
                 duration=study.duration,
                 sample_time=study.sample_time,
                 speed=study.speed,
+                budget=budget,
             )
             new_base = None
             if base is None:
@@ -402,11 +438,11 @@ class StudyResult:
     summary: tuple[SummaryRow, ...]
 
 
-def run_study(study: Study, rank_by: str = "max") -> StudyResult:
+def run_study(study: Study, rank_by: str = "max", budget: work.Budget | None = None) -> StudyResult:
     """The whole study at once (see :func:`iter_study`)."""
     baselines: list[Baseline] = []
     rows: list[Row] = []
-    for chunk in iter_study(study):
+    for chunk in iter_study(study, budget=budget):
         if chunk.baseline is not None:
             baselines.append(chunk.baseline)
         rows.extend(chunk.rows)

@@ -6,6 +6,7 @@ table, so overrides never leak between runs.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from collections.abc import Mapping, Sequence
@@ -14,7 +15,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from backend.ships import commands, integrate, linearize
+from backend.ships import commands, integrate, linear_model, work
+from backend.ships.errors import InputError
 from backend.ships.params import Values
 from backend.ships.vessels import get_vessel
 from backend.ships.vessels.base import Built, Vessel
@@ -25,13 +27,7 @@ SPEED_LIMIT_FRACTION = 0.05  # a run whose speed falls below 5 % of the approach
 
 SERIES = ("u", "v", "speed", "p", "r", "phi", "psi", "north", "east", "delta", "delta_c")
 
-
-class InputError(ValueError):
-    """A run setting is out of range; ``field`` names it (``duration``, ``sample_time``, ``speed``, ...)."""
-
-    def __init__(self, message: str, field: str) -> None:
-        super().__init__(message)
-        self.field = field
+__all__ = ["InputError", "Run", "SimulationResult", "Variant", "evaluate", "execute", "prepare", "simulate"]
 
 
 @dataclass(frozen=True)
@@ -68,6 +64,10 @@ class _Prepared:
     n_sub: int
     sample_time: float
 
+    @property
+    def steps(self) -> int:
+        return (self.n_out - 1) * self.n_sub
+
 
 def _check_positive(name: str, value: float) -> None:
     if not isinstance(value, int | float) or not math.isfinite(value) or value <= 0.0:
@@ -97,6 +97,14 @@ def _refine(prep: _Prepared, servo_gain: float) -> _Prepared:
     )
 
 
+def sub_steps(sample_time: float, t_delta: float, max_step: float = MAX_STEP) -> int:
+    """RK4 steps per sample: the step is at most ``max_step`` and at most ``t_delta`` / 2 (as
+    :func:`_refine`)."""
+    n_sub = max(1, math.ceil(sample_time / max_step - 1e-9))
+    h_servo = t_delta / SERVO_STEPS
+    return n_sub if sample_time / n_sub <= h_servo else math.ceil(sample_time / h_servo - 1e-9)
+
+
 def _limits(vessel: Vessel, speed: float) -> np.ndarray:
     ch = vessel.channels
     return np.array(
@@ -117,9 +125,6 @@ def _build(vessel: Vessel, variant: Variant, speed: float | None) -> tuple[Built
     approach = values["U_nom"] if speed is None else speed
     _check_positive("speed", approach)
     built = vessel.build(values, approach)
-    for name, value in (("delta_max", built.P[0]), ("delta_dot_max", built.P[1]), ("T_delta", built.P[2])):
-        if not math.isfinite(value) or value <= 0.0:
-            raise InputError(f"steering parameter {name} must be > 0", name)
     return built, values, approach
 
 
@@ -156,6 +161,93 @@ def _result(
     return SimulationResult(vessel.id, time, series, "diverged", message, t_stop, values)
 
 
+def _chunks(prep: _Prepared) -> list[tuple[int, int]]:
+    """Sample ranges of at most :data:`work.CHUNK_STEPS` RK4 steps each (the first starts at 0)."""
+    per = max(1, work.CHUNK_STEPS // prep.n_sub)
+    bounds = [0, *range(1 + per, prep.n_out, per), prep.n_out] if prep.n_out > 1 else [0, 1]
+    return list(itertools.pairwise(bounds))
+
+
+@dataclass(frozen=True)
+class Run:
+    """A validated run, its parameters resolved and its work known, ready for :func:`execute`."""
+
+    prep: _Prepared
+    rhs: object
+    P: np.ndarray
+    S: np.ndarray
+    z0: np.ndarray
+    lim: np.ndarray
+    values: Values
+
+    @property
+    def samples(self) -> int:
+        return self.prep.n_out
+
+    @property
+    def steps(self) -> int:
+        """RK4 steps, the servo's refinement included."""
+        return self.prep.steps
+
+
+def prepare(
+    vessel: str | Vessel,
+    command: commands.Command,
+    *,
+    duration: float = 150.0,
+    sample_time: float = 0.1,
+    speed: float | None = None,
+    overrides: Mapping[str, float] | None = None,
+    scales: Mapping[str, float] | None = None,
+    max_step: float = MAX_STEP,
+    initial_heel: float = 0.0,
+    limits: work.Limits = work.LIMITS,
+) -> Run:
+    """Check every input, resolve the parameters, build the model and count the work; raises a
+    :class:`~backend.ships.errors.ShipsError` (a :class:`~backend.ships.errors.WorkLimitError` for a run
+    beyond ``limits``) before any integration starts."""
+    v = get_vessel(vessel) if isinstance(vessel, str) else vessel
+    prep = _prepare(v, command, duration, sample_time, max_step)
+    work.check_run(prep.n_out, prep.steps, limits)
+    built, values, approach = _build(v, Variant(overrides or {}, scales or {}), speed)
+    prep = _refine(prep, built.P[2])
+    work.check_run(prep.n_out, prep.steps, limits)
+    z0 = _initial(v, built, initial_heel)
+    return Run(prep, v.rhs, built.P, built.S, z0, _limits(v, approach), values)
+
+
+def execute(run: Run, budget: work.Budget | None = None) -> SimulationResult:
+    """Integrate a prepared run, chunk by chunk, looking at ``budget`` between chunks (a cancel or a
+    passed deadline raises :class:`~backend.ships.errors.CancelledError`). The chunks give the same numbers
+    as one pass."""
+    prep = run.prep
+    out = np.empty((prep.n_out, run.z0.size + 1))
+    cstate = np.zeros(3)
+    kern = integrate.kernels(run.rhs)  # type: ignore[arg-type]  # a compiled rhs
+    n_valid, status, t_stop = 0, integrate.OK, 0.0
+    for j0, j1 in _chunks(prep):
+        work.check(budget)
+        n_valid, status, t_stop = kern.run(
+            run.z0,
+            run.P,
+            run.S,
+            prep.kind,
+            prep.cpar,
+            prep.ts_t,
+            prep.ts_a,
+            prep.sample_time,
+            prep.n_sub,
+            j0,
+            j1,
+            run.lim,
+            out,
+            cstate,
+        )
+        if status != integrate.OK:
+            break
+    return _result(prep, out, n_valid, status, t_stop, run.values)
+
+
 def simulate(
     vessel: str | Vessel,
     command: commands.Command,
@@ -167,47 +259,29 @@ def simulate(
     scales: Mapping[str, float] | None = None,
     max_step: float = MAX_STEP,
     initial_heel: float = 0.0,
-    model: str = "nonlinear",
-    linear_method: str = "numeric",
+    budget: work.Budget | None = None,
 ) -> SimulationResult:
     """One run from straight running at ``speed`` (m/s; None: the vessel's nominal speed), optionally
-    released from an ``initial_heel`` (rad) for a roll decay test.
+    released from an ``initial_heel`` (rad) for a roll decay test: :func:`prepare` then :func:`execute`.
 
-    ``model="linear"`` drives the linearised model about straight running at that speed (``linearize.py``,
-    ``linear_method`` "numeric" or "analytic") with the same command and steering machine; surge is then
-    held at the approach speed.
+    The vessel may be a linear twin (:func:`backend.ships.linear_model.linear_twin`): its linearised model
+    about straight running at that speed, driven by the same command and steering machine, with surge held
+    at the approach speed.
 
     The RK4 step is ``sample_time / ceil(sample_time / max_step)``, so samples fall on steps.
     """
-    v = get_vessel(vessel) if isinstance(vessel, str) else vessel
-    prep = _prepare(v, command, duration, sample_time, max_step)
-    built, values, approach = _build(v, Variant(overrides or {}, scales or {}), speed)
-    prep = _refine(prep, built.P[2])
-    z0 = _initial(v, built, initial_heel)
-    rhs, P, S = v.rhs, built.P, built.S
-    if model == "linear":
-        lin = linearize.linearize(v, values, approach, linear_method)
-        steering = (float(built.P[0]), float(built.P[1]), float(built.P[2]))
-        rhs, P, S = linearize.linear_rhs, linearize.pack_linear(lin, steering, v), np.zeros((0, 4), np.int64)
-    elif model != "nonlinear":
-        raise InputError(f"model must be 'nonlinear' or 'linear', got {model!r}", "model")
-    out = np.empty((prep.n_out, z0.size + 1))
-    kern = integrate.kernels(rhs)
-    n_valid, status, t_stop = kern.run(
-        z0,
-        P,
-        S,
-        prep.kind,
-        prep.cpar,
-        prep.ts_t,
-        prep.ts_a,
-        prep.sample_time,
-        prep.n_sub,
-        prep.n_out,
-        _limits(v, approach),
-        out,
+    run = prepare(
+        vessel,
+        command,
+        duration=duration,
+        sample_time=sample_time,
+        speed=speed,
+        overrides=overrides,
+        scales=scales,
+        max_step=max_step,
+        initial_heel=initial_heel,
     )
-    return _result(prep, out, n_valid, status, t_stop, values)
+    return execute(run, budget)
 
 
 _POOL = ThreadPoolExecutor(max_workers=os.cpu_count() or 1, thread_name_prefix="rudderlab-batch")
@@ -224,8 +298,10 @@ def simulate_batch(
     max_step: float = MAX_STEP,
     workers: int | None = None,
     initial_heel: float = 0.0,
+    budget: work.Budget | None = None,
 ) -> list[SimulationResult]:
-    """Many parameter variants of one vessel under one command, in one compiled loop per worker thread.
+    """Many parameter variants of one vessel under one command, in one compiled loop per worker thread,
+    chunk by chunk in time (``budget`` is looked at between chunks).
 
     Results equal :func:`simulate` of each variant to round-off (the same kernel does the stepping).
     """
@@ -243,34 +319,40 @@ def simulate_batch(
     Z0 = np.stack([_initial(v, b, initial_heel) for b, _, _ in builds])
     PB = np.stack([b.P for b, _, _ in builds])
     OUT = np.empty((len(builds), prep.n_out, Z0.shape[1] + 1))
+    CSTATE = np.zeros((len(builds), 3))
     info = np.zeros((len(builds), 3))
     lim = _limits(v, approach)
     kern = integrate.kernels(v.rhs)
     n_workers = max(1, min(workers or (os.cpu_count() or 1), len(builds)))
-    chunks = np.array_split(np.arange(len(builds)), n_workers)
+    rows = np.array_split(np.arange(len(builds)), n_workers)
+    chunks = _chunks(prep)
 
-    def work(idx: np.ndarray) -> None:
+    def task(idx: np.ndarray) -> None:
         lo, hi = int(idx[0]), int(idx[-1]) + 1
-        kern.run_batch(
-            Z0[lo:hi],
-            PB[lo:hi],
-            structure,
-            prep.kind,
-            prep.cpar,
-            prep.ts_t,
-            prep.ts_a,
-            prep.sample_time,
-            prep.n_sub,
-            prep.n_out,
-            lim,
-            OUT[lo:hi],
-            info[lo:hi],
-        )
+        for j0, j1 in chunks:
+            work.check(budget)
+            kern.run_batch(
+                Z0[lo:hi],
+                PB[lo:hi],
+                structure,
+                prep.kind,
+                prep.cpar,
+                prep.ts_t,
+                prep.ts_a,
+                prep.sample_time,
+                prep.n_sub,
+                j0,
+                j1,
+                lim,
+                OUT[lo:hi],
+                CSTATE[lo:hi],
+                info[lo:hi],
+            )
 
     if n_workers == 1:
-        work(chunks[0])
+        task(rows[0])
     else:
-        list(_POOL.map(work, [c for c in chunks if c.size]))
+        list(_POOL.map(task, [c for c in rows if c.size]))
     return [
         _result(prep, OUT[i], int(info[i, 0]), int(info[i, 1]), float(info[i, 2]), builds[i][1])
         for i in range(len(builds))
@@ -286,7 +368,7 @@ def warm_up() -> float:
     t0 = time.perf_counter()
     for vessel in VESSELS.values():
         simulate(vessel, commands.Step(0.01), duration=1.0)
-        simulate(vessel, commands.Step(0.01), duration=1.0, model="linear")
+        simulate(linear_model.linear_twin(vessel), commands.Step(0.01), duration=1.0)
         simulate_batch(vessel, commands.Step(0.01), [Variant(), Variant()], duration=1.0, workers=1)
     return time.perf_counter() - t0
 

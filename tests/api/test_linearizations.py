@@ -8,7 +8,7 @@ import httpx
 import numpy as np
 import pytest
 
-from backend.ships import linearize
+from backend.ships import analysis
 from backend.ships.vessels import VESSELS
 from shared_models.linearization import LinearizationResponse
 
@@ -19,7 +19,7 @@ def test_create_linearization_equals_the_physics_core(client: httpx.Client, vess
     assert resp.status_code == 200, resp.text
     body = LinearizationResponse.model_validate(resp.json())
     v = VESSELS[vessel_id]
-    core = linearize.analyse(v, v.table.published, v.nominal_speed)
+    core = analysis.analyse(v, v.table.published, v.nominal_speed)
     np.testing.assert_allclose(body.A, core.model.A, rtol=1e-15)
     assert body.units == "SI, rad" and body.states == ["v", "p", "r", "phi", "psi"]
     assert body.roll_mode is not None and body.roll_mode.period_s == pytest.approx(core.roll_mode.period)

@@ -149,10 +149,23 @@ def test_parse_rudder_command_unknown_kind_rejected() -> None:
         simulation.SimulationRequest.model_validate_json(
             json.dumps({"vessel": "naval_vessel", "rudder": {"kind": "ramp", "angle_deg": 1.0}})
         )
-    assert [e["type"] for e in info.value.errors()] == ["union_tag_invalid"]
+    assert [e["type"] for e in info.value.errors()] == ["rudder_kind"]
+    assert "step, sine, chirp, zigzag, timeseries" in info.value.errors()[0]["msg"]
 
 
-def test_emit_rudder_command_discriminator_mapping() -> None:
-    rudder = simulation.SimulationRequest.model_json_schema()["properties"]["rudder"]
-    assert rudder["discriminator"]["propertyName"] == "kind"
-    assert sorted(rudder["discriminator"]["mapping"]) == sorted(RUDDER_COMMANDS)
+def test_parse_rudder_command_without_kind_is_a_step() -> None:
+    req = simulation.SimulationRequest.model_validate_json(
+        json.dumps({"vessel": "naval_vessel", "rudder": {"angle_deg": 5.0}})
+    )
+    assert type(req.rudder) is simulation.StepCommand and req.rudder.angle_deg == 5.0
+
+
+def test_emit_rudder_command_one_of_every_kind() -> None:
+    """kind is optional (a step by default), so the schema is a oneOf of the five commands, each with its
+    kind as a constant (an OpenAPI discriminator would require the property)."""
+    schema = simulation.SimulationRequest.model_json_schema()
+    rudder = schema["properties"]["rudder"]
+    names = sorted(ref["$ref"].rsplit("/", 1)[-1] for ref in rudder["oneOf"])
+    assert names == sorted(t.__name__ for t in simulation.COMMANDS.values())
+    kinds = sorted(schema["$defs"][n]["properties"]["kind"]["const"] for n in names)
+    assert kinds == sorted(RUDDER_COMMANDS) == sorted(simulation.COMMANDS)

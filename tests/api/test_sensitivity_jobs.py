@@ -72,13 +72,14 @@ def test_finished_jobs_expire() -> None:
 def test_failed_job_reports_its_error_and_the_worker_goes_on(monkeypatch: pytest.MonkeyPatch) -> None:
     reg = jobs.JobRegistry()
 
-    def broken(study: sensitivity.Study, max_chunk_runs: int | None = None) -> object:
+    def broken(study: sensitivity.Study, max_chunk_runs: int | None = None, budget: object = None) -> object:
         raise ValueError("no model")
 
     monkeypatch.setattr(sensitivity, "iter_study", broken)
     bad = reg.submit(tiny(), "max")
     assert bad.finished.wait(30)
-    assert bad.snapshot().status == "failed" and bad.snapshot().message == "ValueError: no model"
+    view = bad.snapshot()  # a failure is a bug: logged, and reported without the internals
+    assert view.status == "failed" and view.message == f"internal error (ValueError); the job id is {bad.id}"
     monkeypatch.undo()
     good = reg.submit(tiny(), "max")
     assert good.finished.wait(30) and good.snapshot().status == "done"

@@ -9,15 +9,17 @@ import math
 
 import numpy as np
 import pytest
+from scipy import signal
 
-from backend.ships import commands, linearize, simulate
-from backend.ships.vessels import VESSELS, container_son_nomoto
+from backend.ships import analysis, commands, linear_model, linearize, simulate
+from backend.ships.vessels import VESSELS, container_son_nomoto, get_vessel
 from tests.physics.helpers import DEG, first_time
 
 NEW = ("container_son_nomoto", "mariner", "nomoto_cargo", "nomoto_tanker")
 MARINER_BIAS = {n: 0.0 for n in ("Y_0", "Y_0u", "Y_0uu", "N_0", "N_0u", "N_0uu")}
-# a rudder that follows its command within milliseconds, so the run is the model's response to a step
-FAST_RUDDER = {"T_delta": 0.001, "delta_dot_max": 1e5, "delta_max": 45.0}
+# a rudder that follows its command as a first-order lag of 10 ms (the fastest servo a run admits) with no
+# rate limit, so the run is the model's response to delta_s (1 - e^(-t / T_delta))
+FAST_RUDDER = {"T_delta": 0.01, "delta_dot_max": 1e5, "delta_max": 45.0}
 
 
 @pytest.mark.parametrize("vessel_id", NEW)
@@ -78,7 +80,7 @@ def test_son_nomoto_linearisation_at_7_m_s_matches_the_published_matrices() -> N
     assert np.all((ratio_b > 1.10) & (ratio_b < 1.20))
     assert np.ptp(ratio_b) < 0.03  # one common rudder-inflow factor
     # the same comparison in SI (method numeric against method analytic)
-    an = linearize.analyse(v, v.table.published, 7.0)
+    an = analysis.analyse(v, v.table.published, 7.0)
     pub = linearize.analytic(v, v.table.published, 7.0)
     row_scale = np.max(np.abs(pub.A[:3]), axis=1, keepdims=True)
     assert np.max(np.abs(an.model.A[:3] - pub.A[:3]) / row_scale) < 0.05
@@ -136,7 +138,7 @@ def test_son_nomoto_10_deg_step_shows_the_inverse_heel() -> None:
     assert phi[i_min] < -0.1 * DEG and t[i_min] < 20  # port turn: first port side down (inward)
     assert phi[-1] > 2 * DEG  # then starboard side down (outward), for good
     assert r[-1] < 0 and res.series["speed"][-1] < 0.85 * 7.0  # speed lost in the turn
-    tf = linearize.analyse(v, v.table.published, 7.0).transfer_functions["roll"]
+    tf = analysis.analyse(v, v.table.published, 7.0).transfer_functions["roll"]
     assert tf.non_minimum_phase
 
 
@@ -151,7 +153,7 @@ def test_mariner_pivot_point_is_0_4923_L_beside_the_nonlinear_turns() -> None:
     y_v, y_r, y_d, n_v, n_r, n_d = (p[n] for n in ("Y_v", "Y_r", "Y_d", "N_v", "N_r", "N_d"))
     x_766 = -(n_r * y_d - y_r * n_d) / (y_v * n_d - n_v * y_d)  # Y_r includes -m'u'_0
     assert x_766 == pytest.approx(0.4923, abs=5e-5)
-    an = linearize.analyse(v, p, v.nominal_speed)
+    an = analysis.analyse(v, p, v.nominal_speed)
     assert an.pivot_point is not None and an.pivot_point / v.length == pytest.approx(x_766, rel=1e-6)
     assert an.pivot_point_decoupled == pytest.approx(an.pivot_point, rel=1e-9)  # 3 DOF: one sway-yaw system
     turns = {}
@@ -172,7 +174,7 @@ def test_mariner_nomoto_constants_are_table_7_1s_cargo_ship() -> None:
     """Table 7.1's cargo ship is the Mariner: its sway-yaw subsystem gives K = 0.185 1/s, T1 = 118 s,
     T2 = 7.8 s, T3 = 18.5 s (K negative here: delta > 0 turns to port)."""
     v = VESSELS["mariner"]
-    n = linearize.analyse(v, v.table.published, v.nominal_speed).nomoto
+    n = analysis.analyse(v, v.table.published, v.nominal_speed).nomoto
     assert n is not None and n.order == 2
     print(f"Mariner Nomoto: K {n.K:.4f} 1/s, T1 {n.T1:.2f} s, T2 {n.T2:.3f} s, T3 {n.T3:.2f} s")
     np.testing.assert_allclose([-n.K, n.T1, n.T2, n.T3], [0.185, 118.0, 7.8, 18.5], rtol=0.01)
@@ -182,7 +184,7 @@ def test_mariner_has_no_roll() -> None:
     v = VESSELS["mariner"]
     res = simulate.simulate(v, commands.Step(10 * DEG), duration=10.0)
     assert "phi" not in res.series and "p" not in res.series and {"u", "v", "speed"} <= set(res.series)
-    an = linearize.analyse(v, v.table.published, v.nominal_speed)
+    an = analysis.analyse(v, v.table.published, v.nominal_speed)
     assert an.states == ("v", "r", "psi") and an.roll_mode is None and an.roll_subsystem is None
     assert an.roll_period_formula is None and "roll" not in an.transfer_functions
     with pytest.raises(simulate.InputError, match="no roll"):
@@ -204,7 +206,10 @@ def _step_closed_form(t: np.ndarray, K: float, T1: float, T2: float, T3: float) 
 @pytest.mark.parametrize("order", [1, 2])
 def test_nomoto_step_response_equals_the_closed_form(vessel_id: str, order: int) -> None:
     """First order: r = K d (1 - e^(-t/T)), psi = K d (t - T + T e^(-t/T)); second order: the partial
-    fractions of (7.46). delta = -delta_s (RudderLab turns to port for delta > 0)."""
+    fractions of (7.46). delta = -delta_s (RudderLab turns to port for delta > 0). The 10 ms servo lag
+    makes the run differ from these by up to 2.3e-4 of peak in r at the start; scipy's exact (matrix
+    exponential) step response of the transfer function with the lag 1 / (1 + T_delta s) included agrees
+    to 2e-13."""
     v = VESSELS[vessel_id]
     p = v.table.published
     step = 2 * DEG
@@ -219,11 +224,21 @@ def test_nomoto_step_response_equals_the_closed_form(vessel_id: str, order: int)
         psi = K * (t - T + T * np.exp(-t / T))
     else:
         r, psi = _step_closed_form(t, K, T1, T2, T3)
-    r, psi = -step * r, -step * psi
-    err_r = np.max(np.abs(res.series["r"] - r)) / np.max(np.abs(r))
-    err_psi = np.max(np.abs(res.series["psi"] - psi)) / np.max(np.abs(psi))
-    print(f"{vessel_id} order {order}: step response max error r {err_r:.1e}, psi {err_psi:.1e} of peak")
-    assert err_r < 1e-4 and err_psi < 1e-4  # the 1 ms rudder lag; RK4 itself is at 1e-9 here
+    tau = FAST_RUDDER["T_delta"]
+    num = [K * T3, K] if order == 2 else [K]
+    den = np.polymul([T1, 1.0], [T2, 1.0]) if order == 2 else np.array([T1 + T2 - T3, 1.0])
+    den = np.polymul(den, [tau, 1.0])
+    _, r_lag = signal.step(signal.lti(num, den), T=t)
+    _, psi_lag = signal.step(signal.lti(num, np.polymul(den, [1.0, 0.0])), T=t)
+
+    def err(run: np.ndarray, ref: np.ndarray) -> float:
+        return float(np.max(np.abs(run + step * ref)) / np.max(np.abs(ref * step)))
+
+    e_r, e_psi = err(res.series["r"], r_lag), err(res.series["psi"], psi_lag)
+    c_r, c_psi = err(res.series["r"], r), err(res.series["psi"], psi)
+    print(f"{vessel_id} order {order}: max error r {e_r:.1e}, psi {e_psi:.1e} (closed form {c_r:.1e})")
+    assert e_r < 1e-9 and e_psi < 1e-9
+    assert c_r < 5e-4 and c_psi < 5e-4
 
 
 @pytest.mark.parametrize("vessel_id", ["nomoto_cargo", "nomoto_tanker"])
@@ -232,7 +247,7 @@ def test_nomoto_frequency_response_equals_the_closed_form(vessel_id: str) -> Non
     p = v.table.published
     K, T1, T2, T3 = p["K"], p["T1"], p["T2"], p["T3"]
     for order in (2, 1):
-        an = linearize.analyse(v, {**p, "order": float(order)}, v.nominal_speed)
+        an = analysis.analyse(v, {**p, "order": float(order)}, v.nominal_speed)
         jw = 1j * an.omega
         if order == 2:
             h = -K * (1 + jw * T3) / ((1 + jw * T1) * (1 + jw * T2))
@@ -262,12 +277,12 @@ def test_tanker_is_course_unstable_and_the_cargo_ship_is_not() -> None:
     rudder, the cargo ship's dies away. With Bech's cubic term n3 the tanker settles into the steady turn
     H(r) = 0, |r| = 1/sqrt(n3), with the rudder amidships (the loop of its spiral curve)."""
     tanker, cargo = VESSELS["nomoto_tanker"], VESSELS["nomoto_cargo"]
-    eig = linearize.analyse(tanker, tanker.table.published, 8.1).eigenvalues
+    eig = analysis.analyse(tanker, tanker.table.published, 8.1).eigenvalues
     unstable = max(eig, key=lambda e: e.real)
     assert unstable.real == pytest.approx(1 / 124.1, rel=1e-9) and abs(unstable.imag) < 1e-12
-    eig1 = linearize.analyse(tanker, {**tanker.table.published, "order": 1.0}, 8.1).eigenvalues
+    eig1 = analysis.analyse(tanker, {**tanker.table.published, "order": 1.0}, 8.1).eigenvalues
     assert max(e.real for e in eig1) == pytest.approx(1 / 153.7, rel=1e-9)  # -1/T, T = T1 + T2 - T3
-    assert max(e.real for e in linearize.analyse(cargo, cargo.table.published, 7.7).eigenvalues) < 0
+    assert max(e.real for e in analysis.analyse(cargo, cargo.table.published, 7.7).eigenvalues) < 0
     pulse = commands.TimeSeries((0.0, 10.0, 10.1), (1 * DEG, 1 * DEG, 0.0))
     r_t = simulate.simulate(tanker, pulse, duration=400.0, sample_time=1.0).series["r"]
     r_c = simulate.simulate(cargo, pulse, duration=400.0, sample_time=1.0).series["r"]
@@ -293,7 +308,7 @@ def test_nomoto_track_runs_at_the_approach_speed() -> None:
     step = np.hypot(np.diff(res.series["north"]), np.diff(res.series["east"])) / 0.1
     np.testing.assert_allclose(step, 7.7, rtol=1e-3)  # chord of a turn at 7.7 m/s
     # a linear run of a Nomoto model is the model itself (n3 = 0)
-    li = simulate.simulate(v, commands.Step(10 * DEG), duration=300.0, model="linear")
+    li = simulate.simulate(linear_model.linear_twin(v), commands.Step(10 * DEG), duration=300.0)
     np.testing.assert_allclose(li.series["r"], res.series["r"], atol=1e-12)
     with pytest.raises(ValueError, match="order"):
         simulate.simulate(v, commands.Step(0.0), duration=1.0, overrides={"order": 3.0})
@@ -304,7 +319,9 @@ def test_linear_run_agrees_with_the_nonlinear_one_for_a_small_step(vessel_id: st
     over = MARINER_BIAS if vessel_id == "mariner" else {}
     cmd = commands.Step(0.2 * DEG)
     nl = simulate.simulate(vessel_id, cmd, duration=100.0, overrides=over)
-    li = simulate.simulate(vessel_id, cmd, duration=100.0, overrides=over, model="linear")
+    li = simulate.simulate(
+        linear_model.linear_twin(get_vessel(vessel_id)), cmd, duration=100.0, overrides=over
+    )
     peak = np.max(np.abs(nl.series["r"]))
     assert np.max(np.abs(nl.series["r"] - li.series["r"])) < 0.02 * peak
     assert set(li.series) == set(nl.series)

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from backend.ships import commands, linearize, simulate
-from backend.ships.vessels import VESSELS
+from backend.ships import analysis, commands, linear_model, linearize, simulate
+from backend.ships.vessels import VESSELS, get_vessel
 from tests.physics.helpers import DEG
 
 ASYMMETRIC = {n: 0.0 for n in ("Y_0", "N_0", "K_0", "Y_0u", "N_0u", "K_0u")}
@@ -19,7 +19,7 @@ LATERAL = ("v", "p", "r", "phi")
 
 def _force_level(vessel_id: str, model: linearize.LinearModel) -> tuple[np.ndarray, np.ndarray]:
     vessel = VESSELS[vessel_id]
-    H = linearize._mass_matrix_vpr(vessel, vessel.table.published)
+    H = analysis._mass_matrix_vpr(vessel, vessel.table.published)
     return H @ model.A[:3], H @ model.B[:3]
 
 
@@ -55,10 +55,10 @@ def test_naval_numeric_differs_from_analytic_by_the_rudder_tilt() -> None:
 @pytest.mark.parametrize("vessel_id", ["naval_vessel", "container_rpmm"])
 def test_transfer_functions_equal_the_state_space_response(vessel_id: str) -> None:
     v = VESSELS[vessel_id]
-    an = linearize.analyse(v, v.table.published, v.nominal_speed)
+    an = analysis.analyse(v, v.table.published, v.nominal_speed)
     A, B = an.model.A, an.model.B
     for output, tf in an.transfer_functions.items():
-        i = linearize.LATERAL.index(linearize.OUTPUTS[output])
+        i = linearize.LATERAL.index(analysis.OUTPUTS[output])
         for w in (1e-3, 0.05, 0.3, 0.9, 5.0):
             expected = np.linalg.solve(1j * w * np.eye(5) - A, B)[i]
             assert tf(1j * w) == pytest.approx(expected, rel=1e-10), (output, w)
@@ -75,7 +75,7 @@ def test_transfer_functions_equal_the_state_space_response(vessel_id: str) -> No
 def test_roll_response_is_non_minimum_phase(vessel_id: str) -> None:
     """A right-half-plane zero in delta -> phi (Fossen example 7.7): the inward-then-outward heel."""
     v = VESSELS[vessel_id]
-    tf = linearize.analyse(v, v.table.published, v.nominal_speed).transfer_functions["roll"]
+    tf = analysis.analyse(v, v.table.published, v.nominal_speed).transfer_functions["roll"]
     assert tf.non_minimum_phase
     assert np.any(tf.zeros.real > 0)
     # the sign change of the step response is what a RHP zero does: initial and final heel differ in sign
@@ -87,7 +87,7 @@ def test_roll_response_is_non_minimum_phase(vessel_id: str) -> None:
 @pytest.mark.parametrize("vessel_id", ["naval_vessel", "container_rpmm"])
 def test_nomoto_second_order_step_matches_the_sway_yaw_subsystem(vessel_id: str) -> None:
     v = VESSELS[vessel_id]
-    an = linearize.analyse(v, v.table.published, v.nominal_speed)
+    an = analysis.analyse(v, v.table.published, v.nominal_speed)
     A3, B3 = an.sway_yaw_subsystem
     A_vr, B_vr = A3[:2, :2], B3[:2]
     t = np.linspace(0, 150, 1501)
@@ -108,7 +108,7 @@ def test_pivot_point_7_65_is_the_steady_turn_of_the_force_equations(vessel_id: s
     """Fossen (7.65) from the force-level derivatives equals -v/r of the steady state of the sway and yaw
     force equations solved directly, and (naval vessel) the pivot point of a nonlinear 1 deg steady turn."""
     v = VESSELS[vessel_id]
-    an = linearize.analyse(v, v.table.published, v.nominal_speed)
+    an = analysis.analyse(v, v.table.published, v.nominal_speed)
     F, G = _force_level(vessel_id, an.model)
     steady = -np.linalg.solve(F[np.ix_([0, 2], [0, 2])], G[[0, 2]])
     assert an.pivot_point == pytest.approx(-steady[0] / steady[1], rel=1e-10)
@@ -132,7 +132,7 @@ def test_pivot_point_7_65_is_the_steady_turn_of_the_force_equations(vessel_id: s
 
 def test_naval_roll_period_within_10_percent_of_t0() -> None:
     v = VESSELS["naval_vessel"]
-    an = linearize.analyse(v, v.table.published, 8.0)
+    an = analysis.analyse(v, v.table.published, 8.0)
     assert an.roll_mode is not None
     assert an.roll_mode.period == pytest.approx(an.roll_period_formula, rel=0.10)
     assert an.roll_period_formula == pytest.approx(7.811, abs=1e-3)
@@ -142,7 +142,7 @@ def test_container_roll_period_and_its_gap() -> None:
     """Container: 26.86 s against T0 = 26.22 s (+2.4 %): T0 leaves out the sway-yaw coupling through H
     (K_vdot, Y_pdot, m z_G) and K_v, K_r; the decoupled roll subsystem (7.145) comes closer to T0."""
     v = VESSELS["container_rpmm"]
-    an = linearize.analyse(v, v.table.published, 12.7)
+    an = analysis.analyse(v, v.table.published, 12.7)
     assert an.roll_mode is not None and an.roll_subsystem_mode is not None
     gap_full = an.roll_mode.period / an.roll_period_formula - 1
     gap_decoupled = an.roll_subsystem_mode.period / an.roll_period_formula - 1
@@ -164,7 +164,7 @@ def _rms_percent(a: np.ndarray, b: np.ndarray) -> float:
 def test_linear_equals_nonlinear_for_small_inputs_naval() -> None:
     cmd = commands.Step(0.5 * DEG)
     nl = simulate.simulate("naval_vessel", cmd)
-    li = simulate.simulate("naval_vessel", cmd, model="linear")
+    li = simulate.simulate(linear_model.linear_twin(get_vessel("naval_vessel")), cmd)
     for name in LATERAL:
         peak = np.max(np.abs(nl.series[name]))
         assert np.max(np.abs(nl.series[name] - li.series[name])) < 0.02 * peak, name
@@ -178,7 +178,9 @@ def test_linear_is_the_tangent_of_the_container_model() -> None:
     for amplitude in (0.05, 0.1):
         cmd = commands.Step(amplitude * DEG)
         nl = simulate.simulate("container_rpmm", cmd, overrides=ASYMMETRIC)
-        li = simulate.simulate("container_rpmm", cmd, overrides=ASYMMETRIC, model="linear")
+        li = simulate.simulate(
+            linear_model.linear_twin(get_vessel("container_rpmm")), cmd, overrides=ASYMMETRIC
+        )
         diffs.append(
             max(np.max(np.abs(nl.series[n] - li.series[n])) / np.max(np.abs(nl.series[n])) for n in LATERAL)
         )
@@ -197,7 +199,7 @@ def test_large_step_parts_more_for_the_container_than_the_naval_vessel() -> None
             ("step0.5", commands.Step(0.5 * DEG)),
         ):
             nl = simulate.simulate(vessel_id, cmd, overrides=over)
-            li = simulate.simulate(vessel_id, cmd, overrides=over, model="linear")
+            li = simulate.simulate(linear_model.linear_twin(get_vessel(vessel_id)), cmd, overrides=over)
             rms[vessel_id, test] = {n: _rms_percent(nl.series[n], li.series[n]) for n in LATERAL}
             print(
                 vessel_id,
@@ -216,7 +218,7 @@ def test_large_step_parts_more_for_the_container_than_the_naval_vessel() -> None
 def test_linear_simulation_uses_the_same_command_and_steering() -> None:
     cmd = commands.ZigZag(10 * DEG, 10 * DEG)
     nl = simulate.simulate("naval_vessel", cmd)
-    li = simulate.simulate("naval_vessel", cmd, model="linear", linear_method="analytic")
+    li = simulate.simulate(linear_model.linear_twin(get_vessel("naval_vessel"), "analytic"), cmd)
     assert li.status == "ok"
     assert np.all(np.abs(np.diff(li.series["delta"])) / 0.1 <= 20 * DEG * (1 + 1e-9))
     assert np.all(li.series["u"] == 8.0)  # surge held at the approach speed

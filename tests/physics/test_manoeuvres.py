@@ -184,10 +184,10 @@ def test_small_rudder_turn_pivot_equals_the_linear_models(vessel: str, overrides
     """-v/r of a 0.5 deg nonlinear turning circle (metrics on the trajectory) against the steady turn of
     the linearised model (linear algebra): linear = nonlinear for small inputs (the Mariner's asymmetric
     terms zeroed, as straight running needs)."""
-    from backend.ships import linearize
+    from backend.ships import analysis
 
     v = get_vessel(vessel)
-    an = linearize.analyse(v, v.table.resolve(overrides, {}), v.nominal_speed, "numeric", 10)
+    an = analysis.analyse(v, v.table.resolve(overrides, {}), v.nominal_speed, "numeric", 10)
     tm = runs.turning_circle(Setup(v, overrides=overrides), "starboard", rudder=0.5 * DEG).turning
     assert tm is not None and tm.steady_pivot_point is not None and an.pivot_point_coupled is not None
     assert tm.steady_pivot_point == pytest.approx(an.pivot_point_coupled, rel=0.01)

@@ -174,14 +174,15 @@ def test_chunked_study_gives_the_same_rows(naval_default: sensitivity.StudyResul
 
 
 def test_diverged_run_has_no_j_and_says_why() -> None:
-    # raising the CG 11-fold capsizes the ship in the step; the study goes on
-    result = sensitivity.run_study(sensitivity.plan(NAVAL, ["z_G", "K_p"], [1000.0], ["step"]))
-    z_g, k_p = result.rows
-    assert z_g.status == "diverged" and z_g.J_roll is None and z_g.J_steering is None
-    assert z_g.message and "capsized" in z_g.message
+    # g at 1 % takes 99 % of the restoring moment rho g nabla GZ: the ship capsizes in the step; the study
+    # goes on
+    result = sensitivity.run_study(sensitivity.plan(NAVAL, ["g", "K_p"], [-99.0], ["step"]))
+    g, k_p = result.rows
+    assert g.status == "diverged" and g.J_roll is None and g.J_steering is None
+    assert g.message and "capsized" in g.message
     assert k_p.status == "ok" and k_p.J_roll is not None
     first = result.summary[0]
-    assert first.parameter == "z_G" and first.diverged and first.influence is None
+    assert first.parameter == "g" and first.diverged and first.influence is None
 
 
 def test_diverged_baseline_marks_every_row() -> None:

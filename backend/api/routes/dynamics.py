@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any
+from fastapi import APIRouter, Request
+from fastapi.responses import JSONResponse, Response
 
-from fastapi import APIRouter
-
-from backend.api import convert
-from shared_models import ErrorBody
+from backend.api.convert import dynamics as convert
+from backend.api.routes.deps import ERRORS, GateDep
 from shared_models.dynamics import DynamicsRequest, DynamicsResponse
 
 router = APIRouter(prefix="/dynamics", tags=["dynamics"])
-ERRORS: dict[int | str, dict[str, Any]] = {404: {"model": ErrorBody}, 422: {"model": ErrorBody}}
 EXAMPLE = {
     "vessel": "naval_vessel",
     "state": {"u_m_s": 8.0, "v_m_s": 0.2, "p_rad_s": 0.0, "r_rad_s": -0.01, "phi_rad": 0.02, "psi_rad": 0.0},
@@ -23,8 +21,11 @@ EXAMPLE = {
     "",
     summary="Evaluate the right-hand side",
     description="dx/dt and the hull forces at a state, for an integrator of your own.",
+    response_model=DynamicsResponse,
+    response_class=JSONResponse,
     responses=ERRORS,
     openapi_extra={"requestBody": {"content": {"application/json": {"example": EXAMPLE}}}},
 )
-def evaluate_dynamics(request: DynamicsRequest) -> DynamicsResponse:
-    return convert.run_dynamics(request)
+async def evaluate_dynamics(body: DynamicsRequest, request: Request, gate: GateDep) -> Response:
+    content = await gate.run(request, lambda _: convert.run_dynamics(body).model_dump_json().encode())
+    return Response(content, media_type="application/json")

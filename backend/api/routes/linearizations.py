@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any
+from fastapi import APIRouter, Request
+from fastapi.responses import JSONResponse, Response
 
-from fastapi import APIRouter
-
-from backend.api import convert
-from shared_models import ErrorBody
+from backend.api.convert import linearizations as convert
+from backend.api.routes.deps import ERRORS, GateDep
 from shared_models.linearization import LinearizationRequest, LinearizationResponse
 
 router = APIRouter(prefix="/linearizations", tags=["linearizations"])
-ERRORS: dict[int | str, dict[str, Any]] = {404: {"model": ErrorBody}, 422: {"model": ErrorBody}}
 
 
 @router.post(
@@ -23,6 +21,8 @@ ERRORS: dict[int | str, dict[str, Any]] = {404: {"model": ErrorBody}, 422: {"mod
         "and "
         "the other method's matrices with the difference."
     ),
+    response_model=LinearizationResponse,
+    response_class=JSONResponse,
     responses=ERRORS,
     openapi_extra={
         "requestBody": {
@@ -30,5 +30,6 @@ ERRORS: dict[int | str, dict[str, Any]] = {404: {"model": ErrorBody}, 422: {"mod
         }
     },
 )
-def create_linearization(request: LinearizationRequest) -> LinearizationResponse:
-    return convert.run_linearization(request)
+async def create_linearization(body: LinearizationRequest, request: Request, gate: GateDep) -> Response:
+    content = await gate.run(request, lambda _: convert.run_linearization(body).model_dump_json().encode())
+    return Response(content, media_type="application/json")

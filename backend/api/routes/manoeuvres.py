@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any
+from fastapi import APIRouter, Request
+from fastapi.responses import JSONResponse, Response
 
-from fastapi import APIRouter
-
-from backend.api import convert
-from shared_models import ErrorBody
+from backend.api.convert import manoeuvres as convert
+from backend.api.routes.deps import ERRORS, GateDep
 from shared_models.manoeuvres import ManoeuvreRequest, ManoeuvreResponse, ReportRequest, ReportResponse
 
 router = APIRouter(prefix="/manoeuvres", tags=["manoeuvres"])
-ERRORS: dict[int | str, dict[str, Any]] = {404: {"model": ErrorBody}, 422: {"model": ErrorBody}}
 
 
 @router.post(
@@ -23,6 +21,8 @@ ERRORS: dict[int | str, dict[str, Any]] = {404: {"model": ErrorBody}, 422: {"mod
         "heading at the rudder order; overshoots; residual yaw rate; the r-delta curve) and the IMO "
         "MSC.137(76) criteria the manoeuvre bears on."
     ),
+    response_model=ManoeuvreResponse,
+    response_class=JSONResponse,
     responses=ERRORS,
     openapi_extra={
         "requestBody": {
@@ -39,8 +39,9 @@ ERRORS: dict[int | str, dict[str, Any]] = {404: {"model": ErrorBody}, 422: {"mod
         }
     },
 )
-def create_manoeuvre(request: ManoeuvreRequest) -> ManoeuvreResponse:
-    return convert.run_manoeuvre(request)
+async def create_manoeuvre(body: ManoeuvreRequest, request: Request, gate: GateDep) -> Response:
+    content = await gate.run(request, lambda budget: convert.run_manoeuvre(body, budget))
+    return Response(content, media_type="application/json")
 
 
 @router.post(
@@ -51,8 +52,11 @@ def create_manoeuvre(request: ManoeuvreRequest) -> ManoeuvreResponse:
         "pull-outs to both sides, and a direct spiral; the IMO MSC.137(76) 5.3 verdicts on the worse side. "
         "Stopping ability is not assessed (no astern propulsion in the models). A few seconds of compute."
     ),
+    response_model=ReportResponse,
+    response_class=JSONResponse,
     responses=ERRORS,
     openapi_extra={"requestBody": {"content": {"application/json": {"example": {"vessel": "naval_vessel"}}}}},
 )
-def create_report(request: ReportRequest) -> ReportResponse:
-    return convert.run_report(request)
+async def create_report(body: ReportRequest, request: Request, gate: GateDep) -> Response:
+    content = await gate.run(request, lambda budget: convert.run_report(body, budget))
+    return Response(content, media_type="application/json")

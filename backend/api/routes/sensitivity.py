@@ -5,9 +5,12 @@ from __future__ import annotations
 from typing import Annotated
 
 from fastapi import APIRouter, Depends, Path, Query, Request
-from fastapi.responses import JSONResponse
+from fastapi.responses import JSONResponse, Response
 
-from backend.api import convert, errors, jobs
+from backend.api import errors, jobs
+from backend.api.convert import sensitivity as convert
+from backend.api.routes.deps import ERRORS, GateDep
+from backend.ships import sensitivity, work
 from shared_models import ErrorBody
 from shared_models.sensitivity import (
     SensitivityJob,
@@ -58,26 +61,35 @@ def _job(reg: jobs.JobRegistry, job: jobs.Job | None, job_id: str, rows_from: in
         "(GET /sensitivity/options/{vessel} lists the limits)."
     ),
     response_model=SensitivityResponse,
+    response_class=JSONResponse,
     responses={
+        **ERRORS,
         202: {
             "model": SensitivityJob,
             "description": "Accepted as a job; `Location` is its URL.",
             "headers": {"Location": {"description": "URL of the job", "schema": {"type": "string"}}},
         },
-        404: {"model": ErrorBody},
-        413: {"model": ErrorBody},
-        422: {"model": ErrorBody},
         429: {"model": ErrorBody, "description": "Too many jobs queued or running."},
     },
     openapi_extra={"requestBody": {"content": {"application/json": {"example": EXAMPLE}}}},
 )
-def create_sensitivity(
-    body: SensitivityRequest, request: Request, reg: JobsDep, conf: SettingsDep
-) -> SensitivityResponse | JSONResponse:
-    study = convert.sensitivity_study(body)
-    large = study.n_runs > conf.sync_max_runs or study.n_steps > conf.sync_max_steps
-    if body.mode == "auto" and not large:
-        return convert.run_sensitivity(study, body.rank_by)
+async def create_sensitivity(
+    body: SensitivityRequest, request: Request, reg: JobsDep, conf: SettingsDep, gate: GateDep
+) -> Response:
+    def at_once(study: sensitivity.Study) -> bool:
+        large = study.n_runs > conf.sync_max_runs or study.n_steps > conf.sync_max_steps
+        return body.mode == "auto" and not large
+
+    def compute(budget: work.Budget) -> bytes | sensitivity.Study:
+        study = convert.sensitivity_study(body)
+        if not at_once(study):
+            return study  # a job: planned here, run by the job worker
+        return convert.run_sensitivity(study, body.rank_by, budget).model_dump_json().encode()
+
+    outcome = await gate.run(request, compute)
+    if isinstance(outcome, bytes):
+        return Response(outcome, media_type="application/json")
+    study = outcome
     try:
         job = reg.submit(study, body.rank_by)
     except jobs.JobsFullError as err:

@@ -2,17 +2,13 @@
 
 from __future__ import annotations
 
-import csv
-import io
-from typing import Annotated, Any, Literal
+from typing import Annotated
 
-import numpy as np
-import scipy.io
-from fastapi import APIRouter, Header, Query
-from fastapi.responses import Response
+from fastapi import APIRouter, Header, Query, Request
+from fastapi.responses import JSONResponse, Response
 
-from backend.api import convert, errors
-from shared_models import ErrorBody
+from backend.api.convert import simulations as convert
+from backend.api.routes.deps import ERRORS, GateDep
 from shared_models.simulation import BatchRequest, BatchResponse, SimulationRequest, SimulationResponse
 
 router = APIRouter(prefix="/simulations", tags=["simulations"])
@@ -24,30 +20,6 @@ EXAMPLE = {
     "rudder": {"kind": "step", "angle_deg": 10, "start_s": 0},
     "parameter_scale": {"N_|u|r": 1.5},
 }
-ERRORS: dict[int | str, dict[str, Any]] = {
-    404: {"model": ErrorBody},
-    413: {"model": ErrorBody},
-    422: {"model": ErrorBody},
-}
-Format = Literal["json", "csv", "mat"]
-
-
-def _csv(table: dict[str, list[float]]) -> bytes:
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    names = list(table)
-    writer.writerow(names)
-    writer.writerows(zip(*(table[n] for n in names), strict=True))
-    return buf.getvalue().encode()
-
-
-def _mat(table: dict[str, list[float]]) -> bytes:
-    buf = io.BytesIO()
-    scipy.io.savemat(
-        buf,  # type: ignore[arg-type]  # scipy accepts file objects
-        {n: np.asarray(v, dtype=float).reshape(-1, 1) for n, v in table.items()},
-    )
-    return buf.getvalue()
 
 
 @router.post(
@@ -59,42 +31,37 @@ def _mat(table: dict[str, list[float]]) -> bytes:
     ),
     response_model=SimulationResponse,
     responses={**ERRORS, 200: {"content": {"text/csv": {}, "application/x-matlab-data": {}}}},
+    response_class=JSONResponse,
     openapi_extra={"requestBody": {"content": {"application/json": {"example": EXAMPLE}}}},
 )
-def create_simulation(
-    request: SimulationRequest,
-    format: Annotated[Format | None, Query(description="json (default), csv or mat")] = None,
+async def create_simulation(
+    body: SimulationRequest,
+    request: Request,
+    gate: GateDep,
+    format: Annotated[convert.Format | None, Query(description="json (default), csv or mat")] = None,
     accept: Annotated[str | None, Header()] = None,
-) -> SimulationResponse | Response:
-    resp = convert.run_simulation(request)
-    fmt = format or ("csv" if accept and "text/csv" in accept else "json")
-    if fmt == "csv":
-        return Response(_csv(convert.series_table(resp)), media_type="text/csv")
-    if fmt == "mat":
-        return Response(
-            _mat(convert.series_table(resp)),
-            media_type="application/x-matlab-data",
-            headers={"Content-Disposition": f'attachment; filename="{resp.vessel}.mat"'},
-        )
-    return resp
+) -> Response:
+    fmt: convert.Format = format or ("csv" if accept and "text/csv" in accept else "json")
+    content, media = await gate.run(request, lambda budget: convert.run(body, fmt, budget))
+    headers = {"Content-Disposition": f'attachment; filename="{body.vessel}.mat"'} if fmt == "mat" else None
+    return Response(content, media_type=media, headers=headers)
 
 
 @router.post(
     "/batch",
     summary="Simulate many runs",
-    description="Up to 1000 runs in one request; results in the order of `runs`.",
+    description=(
+        "Up to 1000 runs in one request; results in the order of `runs`. Every run is checked and its work "
+        "counted before the first starts: at most 2 000 000 output samples and 20 000 000 RK4 steps in all "
+        "(GET /health lists the limits)."
+    ),
+    response_model=BatchResponse,
+    response_class=JSONResponse,
     responses=ERRORS,
     openapi_extra={
         "requestBody": {"content": {"application/json": {"example": {"runs": [EXAMPLE, EXAMPLE]}}}}
     },
 )
-def create_simulation_batch(request: BatchRequest) -> BatchResponse:
-    results = []
-    for i, run in enumerate(request.runs):
-        try:
-            results.append(convert.run_simulation(run))
-        except errors.ApiError as err:
-            err.errors = [{"field": f"runs.{i}.{e['field']}", "message": e["message"]} for e in err.errors]
-            err.detail = f"runs[{i}]: {err.detail}"
-            raise
-    return BatchResponse(results=results)
+async def create_simulation_batch(body: BatchRequest, request: Request, gate: GateDep) -> Response:
+    content = await gate.run(request, lambda budget: convert.run_batch(body, budget))
+    return Response(content, media_type="application/json")

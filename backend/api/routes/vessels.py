@@ -2,7 +2,8 @@ from __future__ import annotations
 
 from fastapi import APIRouter
 
-from backend.api import convert
+from backend.api.convert import vessels as convert
+from backend.api.convert.common import vessel_for
 from backend.ships.vessels import VESSELS
 from shared_models import ErrorBody, VesselDetail, VesselSummary
 
@@ -16,4 +17,4 @@ def list_vessels() -> list[VesselSummary]:
 
 @router.get("/{vessel_id}", summary="One vessel with every parameter", responses={404: {"model": ErrorBody}})
 def read_vessel(vessel_id: str) -> VesselDetail:
-    return convert.vessel_detail(convert.vessel_for(vessel_id))
+    return convert.vessel_detail(vessel_for(vessel_id))

@@ -8,16 +8,18 @@ rudder deflection turns the ship. The straight approach before the rudder order 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from typing import TypeVar
 
 import numpy as np
 
-from backend.ships import commands, simulate
+from backend.ships import commands, simulate, work
+from backend.ships.errors import ManoeuvreError as ManoeuvreError  # re-exported: its home was here
 from backend.ships.manoeuvres import criteria, metrics
 from backend.ships.vessels.base import Vessel
 
-KINDS = ("turning_circle", "zigzag", "initial_turning", "pullout", "spiral")
+M = TypeVar("M")
 TURNING_RUDDER_DEG = 35.0  # MSC.137(76): 35 deg or the maximum rudder angle permissible at the test speed
 PULLOUT_RUDDER_DEG = 20.0
 SPIRAL_ANGLES_DEG = (25.0, 20.0, 15.0, 10.0, 5.0, 3.0, 1.0, 0.0)  # one side; mirrored and swept back
@@ -32,14 +34,6 @@ MAX_TURN_RATE_PRIME = (
 MIN_SPEED = 0.1  # m/s, the slowest approach
 
 
-class ManoeuvreError(ValueError):
-    """A manoeuvre setting is out of range; ``field`` names it."""
-
-    def __init__(self, message: str, field: str) -> None:
-        super().__init__(message)
-        self.field = field
-
-
 @dataclass(frozen=True)
 class Setup:
     """What every manoeuvre shares: the vessel, the approach speed and the parameter variant."""
@@ -50,6 +44,7 @@ class Setup:
     scales: Mapping[str, float] = field(default_factory=dict)
     approach: float = 10.0  # s of straight running before the rudder order
     sample_time: float = 0.2  # s
+    budget: work.Budget | None = field(default=None, compare=False)  # a cancel flag with a deadline
 
     def __post_init__(self) -> None:
         if self.speed is not None and not (math.isfinite(self.speed) and self.speed >= MIN_SPEED):
@@ -80,6 +75,7 @@ class Setup:
             speed=self.speed,
             overrides=self.overrides,
             scales=self.scales,
+            budget=self.budget,
         )
 
 
@@ -159,6 +155,34 @@ def _speed(result: simulate.SimulationResult) -> np.ndarray:
     return speed
 
 
+def _run_until(
+    setup: Setup,
+    command: commands.Command,
+    span: float,
+    measure: Callable[[simulate.SimulationResult], M],
+    done: Callable[[M], bool],
+    *,
+    start: float = 0.0,
+    clamp: bool = True,
+) -> tuple[simulate.SimulationResult, M, float]:
+    """Simulate ``command`` for ``start + span`` s and measure the run; while ``done(measured)`` is false
+    and the run has not diverged, run again with ``span`` doubled, within :data:`MAX_DURATION`: the last
+    run is cut to it (``clamp``) or the doubling stops before exceeding it (not ``clamp``).
+
+    Returns the last run, its measurement and its ``span``."""
+    while True:
+        result = setup.run(command, start + span)
+        measured = measure(result)
+        if done(measured) or result.status != "ok":
+            return result, measured, span
+        if start + 2.0 * span > MAX_DURATION:
+            if not clamp or start + span >= MAX_DURATION:
+                return result, measured, span
+            span = MAX_DURATION - start
+        else:
+            span = 2.0 * span
+
+
 def _turn_duration(setup: Setup, turns: float) -> float:
     """A first guess of the time to turn ``turns`` full circles: 4 L / V per circle, generous."""
     return setup.approach + turns * max(120.0, 8.0 * math.pi * setup.l_over_v)
@@ -207,16 +231,19 @@ def turning_circle(setup: Setup, side: str = "port", rudder: float | None = None
     rudder = min(math.radians(TURNING_RUDDER_DEG), setup.max_rudder()) if rudder is None else rudder
     _check_rudder(setup, rudder)
     command = commands.Step(sign * rudder, setup.approach)
-    duration = min(_turn_duration(setup, TURNS_FOR_STEADY + 1.0), MAX_DURATION)
-    while True:  # the run grows (doubling) only while its turns are not yet steady
-        result = setup.run(command, duration)
-        s = result.series
-        turned = np.abs(s["psi"] - s["psi"][0])
+
+    def measure(result: simulate.SimulationResult) -> tuple[np.ndarray, float | None, bool, bool]:
+        psi = result.series["psi"]
+        turned = np.abs(psi - psi[0])
         t_end, steady = _steady_turn_end(result, turned, setup.approach)
-        reached_max = turned[-1] >= MAX_TURNS * 2.0 * math.pi
-        if steady or reached_max or result.status != "ok" or duration >= MAX_DURATION:
-            break
-        duration = min(2.0 * duration, MAX_DURATION)
+        return turned, t_end, steady, bool(turned[-1] >= MAX_TURNS * 2.0 * math.pi)
+
+    # the run grows (doubling) only while its turns are not yet steady
+    duration = min(_turn_duration(setup, TURNS_FOR_STEADY + 1.0), MAX_DURATION)
+    result, (turned, t_end, steady, _), _ = _run_until(
+        setup, command, duration, measure, lambda m: m[2] or m[3]
+    )
+    s = result.series
     messages = list(_diverged(result))
     if t_end is not None and not steady:
         messages.append(
@@ -265,19 +292,20 @@ def initial_turning(setup: Setup, side: str = "port", rudder: float | None = Non
     _check_rudder(setup, rudder)
     duration = setup.approach + max(60.0, 10.0 * setup.l_over_v)
     change = math.radians(10.0)
-    while True:
-        result = setup.run(commands.Step(sign * rudder, setup.approach), duration)
-        it = metrics.initial_turning_metrics(
-            result.time,
-            result.series["north"],
-            result.series["east"],
-            result.series["psi"],
-            setup.approach,
-            change,
+
+    def measure(result: simulate.SimulationResult) -> metrics.InitialTurning:
+        s = result.series
+        return metrics.initial_turning_metrics(
+            result.time, s["north"], s["east"], s["psi"], setup.approach, change
         )
-        if it.time is not None or result.status != "ok" or duration >= MAX_DURATION:
-            break
-        duration = min(2.0 * duration, MAX_DURATION)
+
+    result, it, _ = _run_until(
+        setup,
+        commands.Step(sign * rudder, setup.approach),
+        duration,
+        measure,
+        lambda it: it.time is not None,
+    )
     messages = list(_diverged(result))
     if it.time is None:
         messages.append("the heading never changed by 10 deg")
@@ -310,15 +338,15 @@ def zigzag(
         )
     command = commands.ZigZag(rudder, heading, side == "port", setup.approach)
     duration = setup.approach + max(200.0, 40.0 * setup.l_over_v)
-    while True:
-        result = setup.run(command, duration)
+
+    def measure(result: simulate.SimulationResult) -> metrics.ZigZagMetrics:
         s = result.series
-        zz = metrics.zigzag_metrics(result.time, s["psi"], s["delta_c"], setup.approach, heading)
-        if len(zz.overshoots) >= 3 and len(zz.reversals) >= 4:
-            break
-        if result.status != "ok" or duration >= MAX_DURATION:
-            break
-        duration = min(2.0 * duration, MAX_DURATION)
+        return metrics.zigzag_metrics(result.time, s["psi"], s["delta_c"], setup.approach, heading)
+
+    result, zz, _ = _run_until(
+        setup, command, duration, measure, lambda zz: len(zz.overshoots) >= 3 and len(zz.reversals) >= 4
+    )
+    s = result.series
     messages = list(_diverged(result))
     if len(zz.reversals) >= 4:  # the run ends a little after the fourth reversal
         result = _trim(result, setup.approach + zz.reversals[3] + 0.25 * (zz.period or 0.0))
@@ -391,17 +419,18 @@ def pullout(
         (0.0, t_on, t_on + 1e-3, t_off, t_off + 1e-3), (0.0, 0.0, sign * rudder, sign * rudder, 0.0)
     )
     window = min(0.2 * hold, 60.0)
-    release = hold
     messages: list[str] = []
-    while True:
-        result = setup.run(command, t_off + release)
+
+    def measure(result: simulate.SimulationResult) -> tuple[metrics.PullOut, bool]:
         t, r = result.time, result.series["r"]
         po = metrics.pullout_metrics(t, r, t_off, window)
         previous = float(np.mean(r[(t >= t[-1] - 2 * window) & (t < t[-1] - window)]))
-        settled = abs(po.residual_yaw_rate - previous) <= 0.01 * abs(po.steady_yaw_rate)
-        if settled or result.status != "ok" or t_off + 2 * release > MAX_DURATION:
-            break
-        release *= 2.0
+        return po, abs(po.residual_yaw_rate - previous) <= 0.01 * abs(po.steady_yaw_rate)
+
+    # the release (from ``hold`` s) doubles while the yaw rate is still changing
+    result, (po, settled), release = _run_until(
+        setup, command, hold, measure, lambda m: m[1], start=t_off, clamp=False
+    )
     if not settled and result.status == "ok":
         messages.append(f"the yaw rate was still changing {release:.0f} s after the rudder returned to 0")
     return Outcome(
@@ -486,6 +515,27 @@ def spiral(
     )
 
 
+@dataclass(frozen=True)
+class Settings:
+    """The settings of :func:`run`; a kind ignores those it does not use."""
+
+    side: str = "port"
+    rudder: float | None = None
+    heading: float | None = None
+    hold: float | None = None
+    angles: tuple[float, ...] | None = None
+
+
+RUNNERS: dict[str, Callable[[Setup, Settings], Outcome]] = {
+    "turning_circle": lambda setup, o: turning_circle(setup, o.side, o.rudder),
+    "zigzag": lambda setup, o: zigzag(setup, o.side, o.rudder, o.heading),
+    "initial_turning": lambda setup, o: initial_turning(setup, o.side, o.rudder),
+    "pullout": lambda setup, o: pullout(setup, o.side, o.rudder, o.hold),
+    "spiral": lambda setup, o: spiral(setup, o.angles, o.hold, o.side),
+}
+KINDS = tuple(RUNNERS)  # the manoeuvre names, in the API's order
+
+
 def run(
     kind: str,
     setup: Setup,
@@ -497,17 +547,10 @@ def run(
     angles: tuple[float, ...] | None = None,
 ) -> Outcome:
     """One manoeuvre of :data:`KINDS`; settings a kind does not use are ignored (None by default)."""
-    if kind == "turning_circle":
-        return turning_circle(setup, side, rudder)
-    if kind == "zigzag":
-        return zigzag(setup, side, rudder, heading)
-    if kind == "initial_turning":
-        return initial_turning(setup, side, rudder)
-    if kind == "pullout":
-        return pullout(setup, side, rudder, hold)
-    if kind == "spiral":
-        return spiral(setup, angles, hold, side)
-    raise ManoeuvreError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}", "kind")
+    runner = RUNNERS.get(kind)
+    if runner is None:
+        raise ManoeuvreError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}", "kind", KINDS)
+    return runner(setup, Settings(side, rudder, heading, hold, angles))
 
 
 @dataclass(frozen=True)

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+from backend.ships.errors import UnknownVesselError
 from backend.ships.vessels import container_rpmm, container_son_nomoto, mariner, naval_vessel, nomoto
 from backend.ships.vessels.base import Vessel
+
+__all__ = ["VESSELS", "UnknownVesselError", "Vessel", "get_vessel"]
 
 VESSELS: dict[str, Vessel] = {
     v.id: v
@@ -18,18 +21,9 @@ VESSELS: dict[str, Vessel] = {
 }
 
 
-class UnknownVesselError(KeyError):
-    def __init__(self, vessel_id: str) -> None:
-        super().__init__(vessel_id)
-        self.vessel_id = vessel_id
-        self.known = tuple(VESSELS)
-
-    def __str__(self) -> str:
-        return f"unknown vessel {self.vessel_id!r}; known vessels: {', '.join(self.known)}"
-
-
 def get_vessel(vessel_id: str) -> Vessel:
+    """The vessel; :class:`~backend.ships.errors.UnknownVesselError` (listing the known ids) if none."""
     try:
         return VESSELS[vessel_id]
     except KeyError:
-        raise UnknownVesselError(vessel_id) from None
+        raise UnknownVesselError(vessel_id, tuple(VESSELS)) from None

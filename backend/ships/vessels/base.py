@@ -9,7 +9,14 @@ from typing import Any
 
 import numpy as np
 
-from backend.ships.params import Parameter, ParameterTable, Values
+from backend.ships.params import POSITIVE, Parameter, ParameterTable, Range, Values
+
+# Admissible ranges of the steering machine, the same for every vessel (deg, deg/s, s): a limit of 0 deg
+# is no rudder and beyond 90 deg the angle wraps; a rate of 0 freezes the rudder; the servo gain is
+# 1 / T_delta and the RK4 step is at most T_delta / 2, so a time constant below 10 ms only costs steps.
+DELTA_MAX_RANGE = Range(0.0, 90.0, lo_open=True)
+DELTA_DOT_MAX_RANGE = POSITIVE
+T_DELTA_RANGE = Range(0.01)
 
 # The lateral (sway-roll-yaw) states in the order the linearisation uses; a vessel has the ones it has.
 LATERAL = ("v", "p", "r", "phi", "psi")
@@ -96,9 +103,25 @@ def steering_table(
     time constant (delta_dot = (delta_c - delta) / T_delta within the limits)."""
     tail = f" {note}" if note else ""
     return (
-        Parameter("delta_max", "δ_max", delta_max, "deg", f"Rudder angle limit.{tail}", source, "steering"),
         Parameter(
-            "delta_dot_max", "δ̇_max", delta_dot_max, "deg/s", f"Rudder rate limit.{tail}", source, "steering"
+            "delta_max",
+            "δ_max",
+            delta_max,
+            "deg",
+            f"Rudder angle limit.{tail}",
+            source,
+            "steering",
+            admissible=DELTA_MAX_RANGE,
+        ),
+        Parameter(
+            "delta_dot_max",
+            "δ̇_max",
+            delta_dot_max,
+            "deg/s",
+            f"Rudder rate limit.{tail}",
+            source,
+            "steering",
+            admissible=DELTA_DOT_MAX_RANGE,
         ),
         Parameter(
             "T_delta",
@@ -108,5 +131,6 @@ def steering_table(
             f"Steering servo time constant: delta_dot = (delta_c - delta) / T_delta.{tail}",
             source,
             "steering",
+            admissible=T_DELTA_RANGE,
         ),
     )

@@ -18,8 +18,15 @@ from __future__ import annotations
 import numpy as np
 
 from backend.ships import dynamics, pb_analytic, terms
-from backend.ships.params import Parameter, ParameterTable, Values
-from backend.ships.vessels.base import Built, Vessel, steering_si
+from backend.ships.params import ANY, NON_NEGATIVE, POSITIVE, Parameter, ParameterTable, Range, Values
+from backend.ships.vessels.base import (
+    DELTA_DOT_MAX_RANGE,
+    DELTA_MAX_RANGE,
+    T_DELTA_RANGE,
+    Built,
+    Vessel,
+    steering_si,
+)
 
 # Table 6, values x 1e-5, column by column as printed. (name, value x 1e-5)
 _TABLE6 = {
@@ -100,8 +107,21 @@ def _monomial_text(mono: terms.Monomial) -> str:
     return " ".join(_FACTOR_TEXT[f] for f in mono.factors) or "1"
 
 
-def _p(name: str, symbol: str, value: float, unit: str, desc: str, source: str, group: str) -> Parameter:
-    return Parameter(name, symbol, value, unit, desc, source, group)
+def _p(
+    name: str,
+    symbol: str,
+    value: float,
+    unit: str,
+    desc: str,
+    source: str,
+    group: str,
+    admissible: Range = ANY,
+    unused: str | None = None,
+) -> Parameter:
+    return Parameter(name, symbol, value, unit, desc, source, group, admissible=admissible, unused=unused)
+
+
+_HULL_ONLY = "used by the 3D hull, not by the dynamics"
 
 
 PARTICULARS = (
@@ -113,8 +133,19 @@ PARTICULARS = (
         "Length between perpendiculars; the prime system's L.",
         "P&B Table 5",
         "particulars",
+        POSITIVE,
     ),
-    _p("B", "B", 32.0, "m", "Beam (used by the 3D hull, not by the dynamics).", "P&B Table 5", "particulars"),
+    _p(
+        "B",
+        "B",
+        32.0,
+        "m",
+        "Beam (used by the 3D hull, not by the dynamics).",
+        "P&B Table 5",
+        "particulars",
+        POSITIVE,
+        _HULL_ONLY,
+    ),
     _p(
         "T",
         "T",
@@ -123,8 +154,10 @@ PARTICULARS = (
         "Draught, even keel (used by the 3D hull, not by the dynamics).",
         "P&B Table 5",
         "particulars",
+        POSITIVE,
+        _HULL_ONLY,
     ),
-    _p("displacement", "∇", 46070.0, "m^3", "Displacement volume.", "P&B Table 5", "particulars"),
+    _p("displacement", "∇", 46070.0, "m^3", "Displacement volume.", "P&B Table 5", "particulars", POSITIVE),
     _p(
         "U_nom",
         "U_nom",
@@ -133,6 +166,7 @@ PARTICULARS = (
         "Nominal speed: the RPMM model's expansion point, eq. (13).",
         "P&B Table 5",
         "particulars",
+        POSITIVE,
     ),
     _p("x_G", "x_G", -0.46, "m", "x coordinate of the CG.", "P&B Table 5", "particulars"),
     _p(
@@ -156,8 +190,9 @@ PARTICULARS = (
         "P&B Table 5",
         "particulars",
         derived=lambda p: p["KM"] - p["KB"],
+        admissible=NON_NEGATIVE,
     ),
-    _p("rho", "ρ", _RHO, "kg/m^3", "Sea water density.", "P&B Appendix A", "particulars"),
+    _p("rho", "ρ", _RHO, "kg/m^3", "Sea water density.", "P&B Appendix A", "particulars", POSITIVE),
     _p(
         "g",
         "g",
@@ -166,6 +201,7 @@ PARTICULARS = (
         "Gravity (not printed for this ship; Table 8's value).",
         "P&B Table 8",
         "particulars",
+        POSITIVE,
     ),
     Parameter(
         "m",
@@ -176,6 +212,7 @@ PARTICULARS = (
         "P&B Table 5",
         "particulars",
         derived=lambda p: p["rho"] * p["displacement"],
+        admissible=POSITIVE,
     ),
     _p(
         "I_xx",
@@ -185,6 +222,7 @@ PARTICULARS = (
         "Roll inertia; Table 5 prints I'_xx = 1.30 (x 1e-5, prime), here x 1/2 rho L^5.",
         "P&B Table 5",
         "particulars",
+        POSITIVE,
     ),
     _p(
         "I_zz",
@@ -194,11 +232,12 @@ PARTICULARS = (
         "Yaw inertia; Table 5 prints I'_zz = 43.25 (x 1e-5, prime), here x 1/2 rho L^5.",
         "P&B Table 5",
         "particulars",
+        POSITIVE,
     ),
 )
 
 STEERING = (
-    _p("delta_max", "δ_max", 35.0, "deg", "Rudder angle limit.", "P&B Table 5", "steering"),
+    _p("delta_max", "δ_max", 35.0, "deg", "Rudder angle limit.", "P&B Table 5", "steering", DELTA_MAX_RANGE),
     _p(
         "delta_dot_max",
         "δ̇_max",
@@ -207,6 +246,7 @@ STEERING = (
         "Rudder rate limit, 2 pumps (1 pump: 2.3 deg/s).",
         "P&B Table 5",
         "steering",
+        DELTA_DOT_MAX_RANGE,
     ),
     _p(
         "T_delta",
@@ -217,6 +257,7 @@ STEERING = (
         "default (see docs/model.md).",
         "RudderLab default",
         "steering",
+        T_DELTA_RANGE,
     ),
 )
 
@@ -228,7 +269,8 @@ _ADDED = ("X_udot", "Y_vdot", "Y_pdot", "Y_rdot", "K_vdot", "K_pdot", "K_rdot", 
 def build(values: Values, approach_speed: float) -> Built:
     """Pack resolved values into the integrator's arrays (prime added masses made dimensional)."""
     rho, length = values["rho"], values["L_pp"]
-    q3, q4, q5 = 0.5 * rho * length**3, 0.5 * rho * length**4, 0.5 * rho * length**5
+    q3 = 0.5 * rho * length * length * length  # products, not powers: an overflow is inf, refused below
+    q4, q5 = q3 * length, q3 * length * length
     scale = {
         "X_udot": q3,
         "Y_vdot": q3,

@@ -36,8 +36,10 @@ import numpy as np
 from numba import njit
 
 from backend.ships import terms
+from backend.ships.dynamics import check_finite, check_mass_matrix
+from backend.ships.errors import ModelError
 from backend.ships.forces.hull import term_sum
-from backend.ships.params import Parameter, ParameterTable, Values
+from backend.ships.params import ANY, NON_NEGATIVE, POSITIVE, Parameter, ParameterTable, Range, Values
 from backend.ships.vessels.base import Built, Vessel, steering_si, steering_table
 
 _DATA = "fossen-ch7-vessels.md, Son & Nomoto"
@@ -82,17 +84,72 @@ COEF0 = N_C + 4
 
 
 def _p(
-    name: str, symbol: str, value: float, unit: str, desc: str, group: str, source: str = _DATA
+    name: str,
+    symbol: str,
+    value: float,
+    unit: str,
+    desc: str,
+    group: str,
+    source: str = _DATA,
+    admissible: Range = ANY,
+    unused: str | None = None,
 ) -> Parameter:
-    return Parameter(name, symbol, value, unit, desc, source, group)
+    return Parameter(name, symbol, value, unit, desc, source, group, admissible=admissible, unused=unused)
 
+
+_HULL_ONLY = "used by the 3D hull, not by the dynamics"
+_GM_GIVEN = "the roll restoring term takes GM itself"
 
 PARTICULARS = (
-    _p("L_pp", "L", _L, "m", "Length between perpendiculars; the prime system's L.", "particulars"),
-    _p("B", "B", 25.40, "m", "Beam (used by the 3D hull, not by the dynamics).", "particulars"),
-    _p("T", "d", 8.50, "m", "Mean draught d (used by the 3D hull, not by the dynamics).", "particulars"),
-    _p("T_F", "d_F", 8.00, "m", "Draught forward (not used by the dynamics).", "particulars"),
-    _p("T_A", "d_A", 9.00, "m", "Draught aft (not used by the dynamics).", "particulars"),
+    _p(
+        "L_pp",
+        "L",
+        _L,
+        "m",
+        "Length between perpendiculars; the prime system's L.",
+        "particulars",
+        admissible=POSITIVE,
+    ),
+    _p(
+        "B",
+        "B",
+        25.40,
+        "m",
+        "Beam (used by the 3D hull, not by the dynamics).",
+        "particulars",
+        admissible=POSITIVE,
+        unused=_HULL_ONLY,
+    ),
+    _p(
+        "T",
+        "d",
+        8.50,
+        "m",
+        "Mean draught d (used by the 3D hull, not by the dynamics).",
+        "particulars",
+        admissible=POSITIVE,
+        unused=_HULL_ONLY,
+    ),
+    _p(
+        "T_F",
+        "d_F",
+        8.00,
+        "m",
+        "Draught forward (not used by the dynamics).",
+        "particulars",
+        admissible=POSITIVE,
+        unused="the model has no trim: the dynamics use none of the draughts",
+    ),
+    _p(
+        "T_A",
+        "d_A",
+        9.00,
+        "m",
+        "Draught aft (not used by the dynamics).",
+        "particulars",
+        admissible=POSITIVE,
+        unused="the model has no trim: the dynamics use none of the draughts",
+    ),
     _p(
         "displacement",
         "∇",
@@ -100,9 +157,26 @@ PARTICULARS = (
         "m^3",
         "Displacement volume; W' = rho g nabla / (1/2 rho L^2 U^2).",
         "particulars",
+        admissible=POSITIVE,
     ),
-    _p("KM", "KM", 10.39, "m", "Transverse metacentre above keel (not used by the dynamics).", "particulars"),
-    _p("KB", "KB", 4.6154, "m", "Centre of buoyancy above keel (not used by the dynamics).", "particulars"),
+    _p(
+        "KM",
+        "KM",
+        10.39,
+        "m",
+        "Transverse metacentre above keel (not used by the dynamics).",
+        "particulars",
+        unused=_GM_GIVEN,
+    ),
+    _p(
+        "KB",
+        "KB",
+        4.6154,
+        "m",
+        "Centre of buoyancy above keel (not used by the dynamics).",
+        "particulars",
+        unused=_GM_GIVEN,
+    ),
     _p(
         "GM",
         "GM",
@@ -111,8 +185,18 @@ PARTICULARS = (
         "Transverse metacentric height; GM' = GM / L in the roll restoring term.",
         "particulars",
     ),
-    _p("rho", "ρ", _RHO, "kg/m^3", "Sea water density.", "particulars"),
-    _p("g", "g", 9.81, "m/s^2", "Gravity.", "particulars"),
+    _p(
+        "rho",
+        "ρ",
+        _RHO,
+        "kg/m^3",
+        "Sea water density (the prime equations do not contain it: W' = 2 g nabla / (L^2 U^2)).",
+        "particulars",
+        admissible=POSITIVE,
+        unused="the prime model's equations are free of rho (the masses are prime and W' = 2 g nabla / "
+        "(L^2 U^2))",
+    ),
+    _p("g", "g", 9.81, "m/s^2", "Gravity.", "particulars", admissible=POSITIVE),
     _p(
         "U_nom",
         "U_0",
@@ -122,6 +206,7 @@ PARTICULARS = (
         "linear model.",
         "particulars",
         "Fossen (2011) example 7.7",
+        POSITIVE,
     ),
 )
 
@@ -138,7 +223,12 @@ _MASSES = (
     ("l_y", "l_y", 0.0313, "z coordinate of m_y (prime): m32 = -m_y l_y."),
     ("x_G", "x_G", 0.0, "x coordinate of the CG (prime); 0 for this model."),
 )
-MASSES = tuple(_p(n, s, v, "1", d, "mass") for n, s, v, d in _MASSES)
+_MASS_RANGES = {"m": POSITIVE, "I_x": POSITIVE, "I_z": POSITIVE}
+_MASS_UNUSED = {"x_G": "the model's equations take the CG at the origin (no x_G term in the data file)"}
+MASSES = tuple(
+    _p(n, s, v, "1", d, "mass", admissible=_MASS_RANGES.get(n, ANY), unused=_MASS_UNUSED.get(n))
+    for n, s, v, d in _MASSES
+)
 
 # Hull coefficients (prime), as in the data file's table.
 _HULL = {
@@ -161,15 +251,22 @@ def _hull() -> tuple[Parameter, ...]:
         for item in text.replace("\n", " ").split(";"):
             name, printed = item.split()
             mono = " ".join(_PRIME_TEXT[f] for f in terms.parse_monomial(name).factors)
+            note, admissible = "", ANY
+            if name == "X_uu":  # X_uu >= 0 leaves no shaft speed of straight-running equilibrium
+                note, admissible = (
+                    " The resistance: < 0, balanced by the propeller.",
+                    Range(hi=0.0, hi_open=True),
+                )
             out.append(
                 _p(
                     name,
                     terms.symbol_for(name, prime=True),
                     float(printed),
                     "1",
-                    f"Hull derivative (prime); multiplies {mono}. The data file prints {printed}.",
+                    f"Hull derivative (prime); multiplies {mono}. The data file prints {printed}.{note}",
                     "hydrodynamic",
                     f"{_DATA}, {name[0]} column; Fossen eqs. (7.158)-(7.161)",
+                    admissible,
                 )
             )
     return tuple(out)
@@ -199,10 +296,29 @@ _RUDDER = (
     ("Delta", "Δ", 1.8219, "1", "Rudder aspect ratio in F_N = -(6.13 Delta / (Delta + 2.25)) ..."),
     ("D_p", "D", 6.533, "m", "Propeller diameter."),
 )
-RUDDER = tuple(_p(n, s, v, u, d, "rudder") for n, s, v, u, d in _RUDDER)
+# u_R = u_P eps sqrt(...) and atan(v_R / u_R): eps = 0 gives 0/0 at straight running; u_P = u'(1 - w_p) there,
+# so w_p = 1 leaves the propeller without inflow (J = 0); 6.13 Delta / (Delta + 2.25); J = u_P U / (n D).
+_RUDDER_RANGES = {
+    "epsilon": POSITIVE,
+    "w_p": Range(hi=1.0, hi_open=True),
+    "A_r": POSITIVE,
+    "Delta": POSITIVE,
+    "D_p": POSITIVE,
+}
+RUDDER = tuple(
+    _p(n, s, v, u, d, "rudder", admissible=_RUDDER_RANGES.get(n, ANY)) for n, s, v, u, d in _RUDDER
+)
 
 PROPULSION = (
-    _p("t", "t", 0.175, "1", "Thrust deduction: (1 - t) T' in X'.", "propulsion"),
+    _p(
+        "t",
+        "t",
+        0.175,
+        "1",
+        "Thrust deduction: (1 - t) T' in X'.",
+        "propulsion",
+        admissible=Range(hi=1.0, hi_open=True),
+    ),
     _p(
         "n_c",
         "n_c",
@@ -212,8 +328,17 @@ PROPULSION = (
         "the approach speed (X' = 0; 66.8 rpm at 7 m/s). A positive value is commanded from t = 0; the run "
         "still starts at the equilibrium shaft speed and the shaft follows n_dot = (n_c - n) / T_m.",
         "propulsion",
+        admissible=NON_NEGATIVE,
     ),
-    _p("n_max", "n_max", 160.0, "rpm", "Shaft speed limit (the command is saturated here).", "propulsion"),
+    _p(
+        "n_max",
+        "n_max",
+        160.0,
+        "rpm",
+        "Shaft speed limit (the command is saturated here).",
+        "propulsion",
+        admissible=POSITIVE,
+    ),
     _p(
         "T_m_n",
         "T_m n",
@@ -221,15 +346,42 @@ PROPULSION = (
         "1",
         "Shaft time constant T_m = T_m_n / n (n in 1/s) above n_switch.",
         "propulsion",
+        admissible=POSITIVE,
     ),
-    _p("n_switch", "n_s", 18.0, "rpm", "Below this shaft speed (0.3 1/s) T_m = T_m_slow.", "propulsion"),
-    _p("T_m_slow", "T_m", 18.83, "s", "Shaft time constant below n_switch.", "propulsion"),
+    _p(
+        "n_switch",
+        "n_s",
+        18.0,
+        "rpm",
+        "Below this shaft speed (0.3 1/s) T_m = T_m_slow; >= 0, so that T_m_n / n is used for n > 0 only.",
+        "propulsion",
+        admissible=NON_NEGATIVE,
+    ),
+    _p(
+        "T_m_slow",
+        "T_m",
+        18.83,
+        "s",
+        "Shaft time constant below n_switch.",
+        "propulsion",
+        admissible=POSITIVE,
+    ),
 )
 
 STEERING = steering_table(10.0, 5.0, 1.0, _DATA, "The data file: |delta_c| <= 10 deg, 5 deg/s, 1 s.")
 
 TABLE = ParameterTable((*PARTICULARS, *STEERING, *MASSES, *HULL, *RUDDER, *PROPULSION))
 _STRUCTURE = terms.term_table(TERM_NAMES).factors
+
+
+# The entries of diag(m11, [m22 m32 m42; m32 m33 0; m42 0 m44]) over (u, v, p, r) and the parameter a
+# refusal names.
+_MASS_TERMS = (
+    (("m + m_x", "m_x"), None, None, None),
+    (None, ("m + m_y", "m_y"), ("-m_y l_y", "l_y"), ("m_y alpha_y", "alpha_y")),
+    (None, ("-m_y l_y", "l_y"), ("I_x + J_x", "J_x"), None),
+    (None, ("m_y alpha_y", "alpha_y"), None, ("I_z + J_z", "J_z")),
+)
 
 
 def prime_mass_matrix(values: Values) -> np.ndarray:
@@ -243,7 +395,9 @@ def prime_mass_matrix(values: Values) -> np.ndarray:
 def lateral_mass(values: Values) -> np.ndarray:
     """The prime mass matrix made dimensional over (v, p, r): 1/2 rho L^3, L^4, L^5 by position."""
     L, rho = values["L_pp"], values["rho"]
-    q = np.array([[L**3, L**4, L**4], [L**4, L**5, L**5], [L**4, L**5, L**5]]) * 0.5 * rho
+    L3 = L * L * L
+    L4, L5 = L3 * L, L3 * L * L
+    q = np.array([[L3, L4, L4], [L4, L5, L5], [L4, L5, L5]]) * 0.5 * rho
     return prime_mass_matrix(values) * q
 
 
@@ -252,12 +406,18 @@ def equilibrium_shaft_speed(values: Values, speed: float) -> float:
     delta = 0, X_uu + (1 - t) 2 D^4 K_T n^2 / (U^2 L^2) = 0 with K_T = 0.527 - 0.455 J, J = (1 - w_p) U /
     (n D), a quadratic in n whose positive root this is."""
     L, D, U = values["L_pp"], values["D_p"], speed
-    c = -values["X_uu"] * U * U * L * L / (2.0 * D**4 * (1.0 - values["t"]))  # = K_T n^2
+    d4 = 2.0 * D * D * D * D * (1.0 - values["t"])
+    c = -values["X_uu"] * U * U * L * L / d4 if d4 > 0.0 else math.inf  # = K_T n^2
     b = 0.455 * (1.0 - values["w_p"]) * U / D
     disc = b * b + 4.0 * 0.527 * c
-    if c <= 0.0 or disc < 0.0:
-        raise ValueError("no positive shaft speed balances the resistance (X_uu must be < 0, t < 1)")
-    return (b + math.sqrt(disc)) / (2.0 * 0.527)
+    n = (b + math.sqrt(disc)) / (2.0 * 0.527) if c > 0.0 and disc >= 0.0 else math.nan
+    if not (math.isfinite(n) and n > 0.0):
+        raise ModelError(
+            f"no positive, finite shaft speed balances the resistance X_uu = {values['X_uu']:g} at {U:g} m/s "
+            f"(t = {values['t']:g}, w_p = {values['w_p']:g}, D_p = {D:g} m, L_pp = {L:g} m)",
+            field="X_uu",
+        )
+    return n
 
 
 def build(values: Values, approach_speed: float) -> Built:
@@ -267,7 +427,11 @@ def build(values: Values, approach_speed: float) -> Built:
     P[TWO_G_DISP] = 2.0 * values["g"] * values["displacement"]
     P[GM_M] = values["GM"]
     P[M11] = values["m"] + values["m_x"]
-    P[MINV : MINV + 9] = np.linalg.inv(prime_mass_matrix(values)).ravel()
+    lateral = prime_mass_matrix(values)
+    H = np.zeros((4, 4))
+    H[0, 0], H[1:, 1:] = P[M11], lateral
+    check_mass_matrix(H, ("u", "v", "p", "r"), _MASS_TERMS)
+    P[MINV : MINV + 9] = np.linalg.inv(lateral).ravel()
     P[M_PLUS_MY] = values["m"] + values["m_y"]
     P[M_PLUS_MX] = values["m"] + values["m_x"]
     P[MX_LX] = values["m_x"] * values["l_x"]
@@ -282,6 +446,7 @@ def build(values: Values, approach_speed: float) -> Built:
     x0 = np.zeros(len(STATE_NAMES))
     x0[0] = approach_speed
     x0[8] = n_eq
+    check_finite(P, x0)
     return Built(P=P, S=_STRUCTURE, x0=x0)
 
 

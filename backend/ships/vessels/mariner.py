@@ -27,8 +27,9 @@ import numpy as np
 from numba import njit
 
 from backend.ships import terms
+from backend.ships.dynamics import check_finite, check_mass_matrix
 from backend.ships.forces.hull import term_sum
-from backend.ships.params import Parameter, ParameterTable, Values
+from backend.ships.params import ANY, POSITIVE, Parameter, ParameterTable, Range, Values
 from backend.ships.vessels.base import Built, Vessel, steering_si, steering_table
 
 _DATA = "fossen-ch7-vessels.md, Mariner"
@@ -39,13 +40,28 @@ COEF0 = 11
 
 
 def _p(
-    name: str, symbol: str, value: float, unit: str, desc: str, group: str, source: str = _DATA
+    name: str,
+    symbol: str,
+    value: float,
+    unit: str,
+    desc: str,
+    group: str,
+    source: str = _DATA,
+    admissible: Range = ANY,
 ) -> Parameter:
-    return Parameter(name, symbol, value, unit, desc, source, group)
+    return Parameter(name, symbol, value, unit, desc, source, group, admissible=admissible)
 
 
 PARTICULARS = (
-    _p("L_pp", "L_pp", 160.93, "m", "Length between perpendiculars; the prime system's L.", "particulars"),
+    _p(
+        "L_pp",
+        "L_pp",
+        160.93,
+        "m",
+        "Length between perpendiculars; the prime system's L.",
+        "particulars",
+        admissible=POSITIVE,
+    ),
     _p(
         "U_nom",
         "U_0",
@@ -54,9 +70,26 @@ PARTICULARS = (
         "Service speed, 15 kn: the expansion point of the Taylor series (Fossen example 7.2 prints "
         "7.175 m/s, a misprint of 15 kn = 7.72 m/s).",
         "particulars",
+        admissible=POSITIVE,
     ),
-    _p("m", "m'", 798e-5, "1", "Mass (prime, / (1/2 rho L^3)). The data file prints 798 (x 1e-5).", "mass"),
-    _p("I_z", "I'_z", 39.2e-5, "1", "Yaw inertia (prime). Printed 39.2 (x 1e-5).", "mass"),
+    _p(
+        "m",
+        "m'",
+        798e-5,
+        "1",
+        "Mass (prime, / (1/2 rho L^3)). The data file prints 798 (x 1e-5).",
+        "mass",
+        admissible=POSITIVE,
+    ),
+    _p(
+        "I_z",
+        "I'_z",
+        39.2e-5,
+        "1",
+        "Yaw inertia (prime). Printed 39.2 (x 1e-5).",
+        "mass",
+        admissible=POSITIVE,
+    ),
     _p("x_G", "x'_G", -0.023, "1", "x coordinate of the CG (prime, / L).", "mass"),
 )
 
@@ -118,6 +151,14 @@ TERM_NAMES = tuple(p.name for p in COEFFICIENTS if not p.name.endswith("dot"))
 _TABLE = terms.term_table(TERM_NAMES)
 
 
+# The entries of diag(m11, [m22 m23; m32 m33]) over (u, v, r) and the parameter a refusal names.
+_MASS_TERMS = (
+    (("m - X_udot", "X_udot"), None, None),
+    (None, ("m - Y_vdot", "Y_vdot"), ("m x_G - Y_rdot", "Y_rdot")),
+    (None, ("m x_G - N_vdot", "N_vdot"), ("I_z - N_rdot", "N_rdot")),
+)
+
+
 def prime_mass_matrix(values: Values) -> np.ndarray:
     """[m22 m23; m32 m33] over (v', r'), prime."""
     m, xg = values["m"], values["x_G"]
@@ -132,7 +173,7 @@ def prime_mass_matrix(values: Values) -> np.ndarray:
 def _surge_force(values: Values, speed: float) -> float:
     """X' in straight running at ``speed`` (only the u' terms survive)."""
     up = (speed - values["U_nom"]) / speed
-    return values["X_u"] * up + values["X_uu"] * up**2 + values["X_uuu"] * up**3
+    return values["X_u"] * up + values["X_uu"] * up * up + values["X_uuu"] * up * up * up
 
 
 def build(values: Values, approach_speed: float) -> Built:
@@ -141,12 +182,17 @@ def build(values: Values, approach_speed: float) -> Built:
     L = values["L_pp"]
     P[LENGTH], P[U0] = L, values["U_nom"]
     P[M11] = values["m"] - values["X_udot"]
-    P[MINV : MINV + 4] = np.linalg.inv(prime_mass_matrix(values)).ravel()
+    lateral = prime_mass_matrix(values)
+    H = np.zeros((3, 3))
+    H[0, 0], H[1:, 1:] = P[M11], lateral
+    check_mass_matrix(H, ("u", "v", "r"), _MASS_TERMS)
+    P[MINV : MINV + 4] = np.linalg.inv(lateral).ravel()
     # constant thrust (as an acceleration) balancing X' in straight running at the approach speed
-    P[THRUST] = -_surge_force(values, approach_speed) * approach_speed**2 / (L * P[M11])
+    P[THRUST] = -_surge_force(values, approach_speed) * approach_speed * approach_speed / (L * P[M11])
     P[COEF0:] = _TABLE.coefficients(np.array([values[n] for n in TERM_NAMES]))
     x0 = np.zeros(len(STATE_NAMES))
     x0[0] = approach_speed
+    check_finite(P, x0)
     return Built(P=P, S=_TABLE.factors, x0=x0)
 
 

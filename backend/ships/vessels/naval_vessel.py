@@ -20,8 +20,14 @@ import math
 import numpy as np
 
 from backend.ships import dynamics, pb_analytic, terms
-from backend.ships.params import Parameter, ParameterTable, Values
-from backend.ships.vessels.base import Built, Vessel
+from backend.ships.params import ANY, NON_NEGATIVE, POSITIVE, Parameter, ParameterTable, Range, Values
+from backend.ships.vessels.base import (
+    DELTA_DOT_MAX_RANGE,
+    DELTA_MAX_RANGE,
+    T_DELTA_RANGE,
+    Built,
+    Vessel,
+)
 
 _RHO = 1014.0
 _G = 9.80665
@@ -29,8 +35,21 @@ _DISP = 350.0
 _M = _RHO * _DISP
 
 
-def _p(name: str, symbol: str, value: float, unit: str, desc: str, source: str, group: str) -> Parameter:
-    return Parameter(name, symbol, value, unit, desc, source, group)
+def _p(
+    name: str,
+    symbol: str,
+    value: float,
+    unit: str,
+    desc: str,
+    source: str,
+    group: str,
+    admissible: Range = ANY,
+    unused: str | None = None,
+) -> Parameter:
+    return Parameter(name, symbol, value, unit, desc, source, group, admissible=admissible, unused=unused)
+
+
+_HULL_ONLY = "used by the 3D hull, not by the dynamics"
 
 
 def _c(name: str, value: float, printed: str, group: str = "hydrodynamic", note: str = "") -> Parameter:
@@ -126,8 +145,30 @@ _UNITS = {
 }
 
 PARTICULARS = (
-    _p("L_pp", "L_pp", 48.0, "m", "Length between perpendiculars.", "P&B Table 7", "particulars"),
-    _p("B", "B", 8.6, "m", "Beam (used by the 3D hull, not by the dynamics).", "P&B Table 7", "particulars"),
+    _p(
+        "L_pp",
+        "L_pp",
+        48.0,
+        "m",
+        "Length between perpendiculars (the 3D hull and the IMO criteria use it; Table 8's coefficients "
+        "are dimensional, so the dynamics do not).",
+        "P&B Table 7",
+        "particulars",
+        POSITIVE,
+        "the dimensional model of Table 8 has no length scale; the 3D hull and the IMO criteria use the "
+        "published length",
+    ),
+    _p(
+        "B",
+        "B",
+        8.6,
+        "m",
+        "Beam (used by the 3D hull, not by the dynamics).",
+        "P&B Table 7",
+        "particulars",
+        POSITIVE,
+        _HULL_ONLY,
+    ),
     _p(
         "T",
         "T",
@@ -136,9 +177,11 @@ PARTICULARS = (
         "Draught (used by the 3D hull, not by the dynamics).",
         "P&B Table 7",
         "particulars",
+        POSITIVE,
+        _HULL_ONLY,
     ),
-    _p("displacement", "∇", _DISP, "m^3", "Displacement volume.", "P&B Table 7", "particulars"),
-    _p("U_nom", "U_nom", 8.0, "m/s", "Nominal speed (15.6 kn).", "P&B Table 7", "particulars"),
+    _p("displacement", "∇", _DISP, "m^3", "Displacement volume.", "P&B Table 7", "particulars", POSITIVE),
+    _p("U_nom", "U_nom", 8.0, "m/s", "Nominal speed (15.6 kn).", "P&B Table 7", "particulars", POSITIVE),
     _p("x_G", "x_G", -3.38, "m", "x coordinate of the CG.", "P&B Table 7", "particulars"),
     _p(
         "z_G",
@@ -161,9 +204,10 @@ PARTICULARS = (
         "P&B Table 7",
         "particulars",
         derived=lambda p: p["KM"] - p["KB"],
+        admissible=NON_NEGATIVE,
     ),
-    _p("rho", "ρ", _RHO, "kg/m^3", "Sea water density.", "P&B Table 8 footnote", "particulars"),
-    _p("g", "g", _G, "m/s^2", "Gravity.", "P&B Table 8 footnote", "particulars"),
+    _p("rho", "ρ", _RHO, "kg/m^3", "Sea water density.", "P&B Table 8 footnote", "particulars", POSITIVE),
+    _p("g", "g", _G, "m/s^2", "Gravity.", "P&B Table 8 footnote", "particulars", POSITIVE),
     Parameter(
         "m",
         "m",
@@ -173,9 +217,10 @@ PARTICULARS = (
         "P&B Table 7",
         "particulars",
         derived=lambda p: p["rho"] * p["displacement"],
+        admissible=POSITIVE,
     ),
-    _p("I_xx", "I_xx", 3.4e6, "kg m^2", "Roll inertia.", "P&B Table 7", "particulars"),
-    _p("I_zz", "I_zz", 60e6, "kg m^2", "Yaw inertia.", "P&B Table 7", "particulars"),
+    _p("I_xx", "I_xx", 3.4e6, "kg m^2", "Roll inertia.", "P&B Table 7", "particulars", POSITIVE),
+    _p("I_zz", "I_zz", 60e6, "kg m^2", "Yaw inertia.", "P&B Table 7", "particulars", POSITIVE),
 )
 
 _DELTA_STALL = 25.0
@@ -186,24 +231,30 @@ _Y_DUU_TABLE = 2 * 3504.4
 _VAV2 = (_Y_DUU_TABLE / 2) * 4 * math.radians(_DELTA_STALL) / (math.pi * _RHO * _C_L * _A_R)
 
 
+def _ratio(a: float, b: float) -> float:
+    """a / b, inf for b = 0: a derived value must not raise before the table refuses its input b."""
+    return a / b if b != 0.0 else math.inf
+
+
 def _y_duu(p: Values) -> float:
     """Both rudders' lift slope per U^2: 2 pi rho C_L A_r (V_av/U)^2 / (4 delta_stall)."""
-    return (
-        2 * math.pi * p["rho"] * p["C_L"] * p["A_r"] * p["V_av2_ratio"] / (4 * math.radians(p["delta_stall"]))
+    return _ratio(
+        2 * math.pi * p["rho"] * p["C_L"] * p["A_r"] * p["V_av2_ratio"], 4 * math.radians(p["delta_stall"])
     )
 
 
 RUDDERS = (
-    _p("A_r", "A_r", _A_R, "m^2", "Area of one rudder (two rudders).", "P&B Table 7", "rudder"),
+    _p("A_r", "A_r", _A_R, "m^2", "Area of one rudder (two rudders).", "P&B Table 7", "rudder", POSITIVE),
     _p("C_L", "C_L", _C_L, "1", "Rudder lift coefficient (C_F of eq. (30)).", "P&B Table 7", "rudder"),
     _p(
         "delta_stall",
         "δ_stall",
         _DELTA_STALL,
         "deg",
-        "Rudder stall angle, eq. (30).",
+        "Rudder stall angle, eq. (30): the lift is f_max sin(pi/2 alpha / delta_stall) below it.",
         "P&B Table 7",
         "rudder",
+        Range(0.0, 90.0, lo_open=True),
     ),
     _p(
         "V_av2_ratio",
@@ -215,6 +266,7 @@ RUDDERS = (
         "slipstream.",
         "derived from P&B Table 8 Y_duu",
         "rudder",
+        NON_NEGATIVE,
     ),
     Parameter(
         "Y_duu",
@@ -259,8 +311,17 @@ RUDDERS = (
 )
 
 STEERING = (
-    _p("delta_max", "δ_max", 45.0, "deg", "Rudder angle limit.", "P&B Table 7", "steering"),
-    _p("delta_dot_max", "δ̇_max", 20.0, "deg/s", "Rudder rate limit.", "P&B Table 7", "steering"),
+    _p("delta_max", "δ_max", 45.0, "deg", "Rudder angle limit.", "P&B Table 7", "steering", DELTA_MAX_RANGE),
+    _p(
+        "delta_dot_max",
+        "δ̇_max",
+        20.0,
+        "deg/s",
+        "Rudder rate limit.",
+        "P&B Table 7",
+        "steering",
+        DELTA_DOT_MAX_RANGE,
+    ),
     _p(
         "delta_pb",
         "δ_pb",
@@ -269,6 +330,7 @@ STEERING = (
         "Proportional band of the steering servo (section 6).",
         "P&B Table 7",
         "steering",
+        POSITIVE,
     ),
     Parameter(
         "T_delta",
@@ -279,7 +341,8 @@ STEERING = (
         "5 1/s, as tau_delta).",
         "P&B section 6, Table 7",
         "steering",
-        derived=lambda p: p["delta_pb"] / p["delta_dot_max"],
+        derived=lambda p: _ratio(p["delta_pb"], p["delta_dot_max"]),
+        admissible=T_DELTA_RANGE,
     ),
 )
 
@@ -405,9 +468,9 @@ def build(values: Values, approach_speed: float) -> Built:
         ),
         body=body,
         prime=False,
-        length=values["L_pp"],
+        length=0.0,  # read by a prime model only: this one is dimensional (L_pp is marked unused)
         rho=values["rho"],
-        u_nom=values["U_nom"],
+        u_nom=0.0,  # likewise; U_nom is the default approach speed only
         rho_g_disp=values["rho"] * values["g"] * values["displacement"],
         gm=values["GM"],
         bm=values["BM"],

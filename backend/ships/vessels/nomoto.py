@@ -32,7 +32,9 @@ import math
 import numpy as np
 from numba import njit
 
-from backend.ships.params import Parameter, ParameterTable, Values
+from backend.ships.dynamics import check_finite
+from backend.ships.errors import ModelError, ParameterError
+from backend.ships.params import ANY, POSITIVE, Parameter, ParameterTable, Range, Values
 from backend.ships.vessels.base import Built, Vessel, steering_si, steering_table
 
 STATE_NAMES = ("r", "q", "psi", "north", "east")
@@ -42,9 +44,17 @@ _SOURCE = "Fossen (2011) Table 7.1"
 
 
 def _p(
-    name: str, symbol: str, value: float, unit: str, desc: str, group: str, source: str = _SOURCE
+    name: str,
+    symbol: str,
+    value: float,
+    unit: str,
+    desc: str,
+    group: str,
+    source: str = _SOURCE,
+    admissible: Range = ANY,
+    unused: str | None = None,
 ) -> Parameter:
-    return Parameter(name, symbol, value, unit, desc, source, group)
+    return Parameter(name, symbol, value, unit, desc, source, group, admissible=admissible, unused=unused)
 
 
 def _table(
@@ -60,7 +70,16 @@ def _table(
     stable = K > 0
     return ParameterTable(
         (
-            _p("L_pp", "L", L, "m", "Length (sets the prime scale of the rates).", "particulars"),
+            _p(
+                "L_pp",
+                "L",
+                L,
+                "m",
+                "Length (the 3D hull and the IMO criteria; K and the T's are dimensional).",
+                "particulars",
+                admissible=POSITIVE,
+                unused="K and the T's of Table 7.1 are dimensional: the Nomoto model has no length scale",
+            ),
             _p(
                 "U_nom",
                 "u_0",
@@ -69,6 +88,7 @@ def _table(
                 "Speed at which K and the T's were identified; the default approach speed. The track is "
                 "integrated at the approach speed.",
                 "particulars",
+                admissible=POSITIVE,
             ),
             _p(
                 "dwt",
@@ -77,6 +97,8 @@ def _table(
                 "t",
                 "Deadweight, as Table 7.1 prints it (not used by the dynamics).",
                 "particulars",
+                admissible=POSITIVE,
+                unused="printed by Table 7.1 for reference: a Nomoto model has no mass",
             ),
             _p(
                 "K",
@@ -109,6 +131,7 @@ def _table(
                 "2: the second-order model (7.46)/(7.55); 1: the first-order model (7.49)/(7.53).",
                 "model",
                 "Fossen (2011) section 7.2",
+                Range(1.0, 2.0),  # and an integer: _order
             ),
             _p(
                 "n1",
@@ -151,7 +174,7 @@ def constants(values: Values, speed: float) -> tuple[float, float, float, float,
 def _order(values: Values) -> int:
     order = values["order"]
     if order not in (1.0, 2.0):
-        raise ValueError(f"order must be 1 or 2, got {order:g}")
+        raise ParameterError(f"order must be 1 or 2, got {order:g}", field="order")
     return int(order)
 
 
@@ -162,17 +185,28 @@ def lateral_states(values: Values) -> tuple[str, ...]:
 def build(values: Values, approach_speed: float) -> Built:
     order = _order(values)
     K, T1, T2, T3, T = constants(values, approach_speed)
-    if order == 2 and T1 * T2 == 0.0:
-        raise ValueError("the second-order model needs T1 T2 != 0 (use order 1)")
-    if order == 1 and T == 0.0:
-        raise ValueError("the first-order model needs T = T1 + T2 - T3 != 0")
+    # the equations divide by T1 T2 (order 2) or by T (order 1); either time constant may be negative
+    if order == 2 and not (T1 * T2 != 0.0 and math.isfinite(K * T3 / (T1 * T2))):
+        raise ModelError(
+            f"the second-order model divides by T1 T2 = {values['T1']:g} s x {values['T2']:g} s, which "
+            "must not be 0 or so small that K T3 / (T1 T2) overflows (use order 1)",
+            field="T1" if abs(values["T1"]) <= abs(values["T2"]) else "T2",
+        )
+    if order == 1 and not (T != 0.0 and math.isfinite(K / T)):
+        raise ModelError(
+            f"the first-order model divides by T = T1 + T2 - T3 = {values['T_eq']:g} s, which must not be 0 "
+            "or so small that K / T overflows",
+            field="T_eq",
+        )
     P = np.zeros(P_SIZE)
     P[0:3] = steering_si(values)
     P[SPEED], P[ORDER] = approach_speed, order
     P[K_GAIN], P[T1_], P[T2_], P[T3_], P[T_EQ] = K, T1, T2, T3, T
     P[N1], P[N3] = values["n1"], values["n3"]
     P[SIGMA] = 1.0 if K >= 0.0 else -1.0
-    return Built(P=P, S=np.zeros((0, 4), np.int64), x0=np.zeros(len(STATE_NAMES)))
+    x0 = np.zeros(len(STATE_NAMES))
+    check_finite(P, x0)
+    return Built(P=P, S=np.zeros((0, 4), np.int64), x0=x0)
 
 
 @njit(cache=True, nogil=True)

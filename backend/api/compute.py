@@ -1,0 +1,96 @@
+"""Bounded compute: every simulation, linearisation and manoeuvre runs through one :class:`Gate`.
+
+At most ``slots`` computations run at once, each in the gate's own threads (never the event loop's, never
+the thread pool that answers /health and the cheap GETs); at most ``queue`` more wait for a slot, each for
+at most ``queue_timeout_s``; beyond that the answer is 503 with Retry-After at once, so load can never pile
+up without bound. Each computation gets a :class:`~backend.ships.work.Budget` with the request deadline;
+while it runs, the gate watches the connection and cancels the budget when the client goes away, so the
+work stops within one chunk of RK4 steps.
+
+A computation also renders its response body (JSON, CSV, .mat) in its own thread: the event loop only
+passes bytes on.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import os
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import TypeVar
+
+from fastapi import Request
+
+from backend.api import errors
+from backend.ships import work
+
+T = TypeVar("T")
+
+DISCONNECT_POLL_S = 0.1
+
+
+@dataclass(frozen=True)
+class GateSettings:
+    slots: int
+    queue: int
+    queue_timeout_s: float
+    deadline_s: float
+
+    @classmethod
+    def from_env(cls) -> GateSettings:
+        cores = os.cpu_count() or 1
+        slots = int(os.environ.get("RUDDERLAB_COMPUTE_SLOTS", cores))
+        return cls(
+            slots=max(1, slots),
+            queue=int(os.environ.get("RUDDERLAB_COMPUTE_QUEUE", 4 * max(1, slots))),
+            queue_timeout_s=float(os.environ.get("RUDDERLAB_QUEUE_TIMEOUT_S", 10.0)),
+            deadline_s=float(os.environ.get("RUDDERLAB_REQUEST_DEADLINE_S", 60.0)),
+        )
+
+
+class Gate:
+    def __init__(self, settings: GateSettings) -> None:
+        self.settings = settings
+        self._slots = asyncio.Semaphore(settings.slots)
+        self._waiting = 0
+        self._pool = ThreadPoolExecutor(settings.slots, thread_name_prefix="rudderlab-compute")
+
+    async def run(self, request: Request | None, fn: Callable[[work.Budget], T]) -> T:
+        """``fn(budget)`` in a compute thread once a slot is free; 503 (Retry-After) when the queue is full
+        or no slot frees within the queue timeout, or when the deadline stops the computation."""
+        await self._acquire()
+        try:
+            budget = work.Budget(self.settings.deadline_s)
+            future = asyncio.get_running_loop().run_in_executor(self._pool, fn, budget)
+            while True:
+                done, _ = await asyncio.wait({future}, timeout=DISCONNECT_POLL_S)
+                if done:
+                    break
+                if request is not None and await request.is_disconnected():
+                    budget.cancel("the client disconnected")
+            return future.result()
+        finally:
+            self._slots.release()
+
+    async def _acquire(self) -> None:
+        if not self._slots.locked():
+            await self._slots.acquire()
+            return
+        if self._waiting >= self.settings.queue:
+            raise errors.busy(
+                f"{self.settings.slots} computations are running and {self._waiting} waiting (at most "
+                f"{self.settings.queue})"
+            )
+        self._waiting += 1
+        try:
+            await asyncio.wait_for(self._slots.acquire(), self.settings.queue_timeout_s)
+        except TimeoutError:
+            raise errors.busy(
+                f"no compute slot became free within {self.settings.queue_timeout_s:g} s"
+            ) from None
+        finally:
+            self._waiting -= 1
+
+    def shutdown(self) -> None:
+        self._pool.shutdown(wait=False, cancel_futures=True)

@@ -1,0 +1,72 @@
+"""What several resources share: the vessel lookup, parameter overrides with the steering block, series."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+
+from backend.api import errors
+from backend.ships import simulate
+from backend.ships.vessels import get_vessel
+from backend.ships.vessels.base import Vessel
+from shared_models.simulation import SteeringOverride
+
+DEG = 180.0 / math.pi
+
+STEERING_PARAMETERS = {  # the steering block's fields -> the vessel parameters they set
+    "max_angle_deg": "delta_max",
+    "max_rate_deg_s": "delta_dot_max",
+    "time_constant_s": "T_delta",
+}
+SERIES = {  # API series name -> (physics series, factor)
+    "surge_m_s": ("u", 1.0),
+    "sway_m_s": ("v", 1.0),
+    "speed_m_s": ("speed", 1.0),
+    "roll_rate_deg_s": ("p", DEG),
+    "yaw_rate_deg_s": ("r", DEG),
+    "heel_deg": ("phi", DEG),
+    "heading_deg": ("psi", DEG),
+    "north_m": ("north", 1.0),
+    "east_m": ("east", 1.0),
+    "shaft_speed_rpm": ("n", 60.0),
+    "rudder_deg": ("delta", DEG),
+    "rudder_command_deg": ("delta_c", DEG),
+}
+
+
+def vessel_for(vessel_id: str) -> Vessel:
+    """The vessel; 404 naming ``vessel`` (and the known ids) for an unknown one."""
+    with errors.physics():
+        return get_vessel(vessel_id)
+
+
+def overrides(
+    parameters: Mapping[str, float], steering: SteeringOverride | None
+) -> tuple[dict[str, float], dict[str, str]]:
+    """Absolute overrides with the ``steering`` block mapped onto the steering parameters, and the field
+    names to report for them (``parameters.T_delta`` given as ``steering.time_constant_s``)."""
+    out = dict(parameters)
+    fields: dict[str, str] = {}
+    if steering is not None:
+        for api_name, param in STEERING_PARAMETERS.items():
+            value = getattr(steering, api_name)
+            if value is None:
+                continue
+            if param in out:
+                raise errors.field_error(
+                    422, f"steering.{api_name}", f"also given as parameters[{param!r}]; give it once"
+                )
+            out[param] = value
+            fields[f"parameters.{param}"] = f"steering.{api_name}"
+    return out, fields
+
+
+def series_arrays(result: simulate.SimulationResult) -> dict[str, np.ndarray]:
+    """The API series (degrees) of a run, in the schema's order; a channel the vessel lacks is absent."""
+    return {
+        api_name: result.series[name] * factor
+        for api_name, (name, factor) in SERIES.items()
+        if name in result.series
+    }

@@ -1,0 +1,231 @@
+"""POST /manoeuvres and /manoeuvres/report: settings -> manoeuvre runs -> metrics, IMO criteria, series."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from typing import Any
+
+from backend.api import errors, render
+from backend.api.convert.common import DEG, overrides, series_arrays, vessel_for
+from backend.ships import manoeuvres, work
+from shared_models.manoeuvres import Criterion as CriterionOut
+from shared_models.manoeuvres import HeadingMark as HeadingMarkOut
+from shared_models.manoeuvres import (
+    ManoeuvreMetrics,
+    ManoeuvreRequest,
+    ManoeuvreResponse,
+    ManoeuvreSettings,
+    ReportRequest,
+    ReportResponse,
+)
+from shared_models.manoeuvres import Overshoot as OvershootOut
+from shared_models.manoeuvres import SpiralPoint as SpiralPointOut
+from shared_models.simulation import Series
+
+FIELDS = {  # physics names -> request fields
+    "rudder": "rudder_deg",
+    "heading": "heading_deg",
+    "hold": "hold_s",
+    "angles": "spiral_angles_deg",
+    "side": "side",
+    "kind": "kind",
+    "speed": "speed_m_s",
+    "approach": "approach_s",
+    "sample_time": "sample_time_s",
+    "duration": "approach_s",
+}
+
+APPLIES_TO = {  # request field -> the kinds that use it
+    "rudder_deg": ("turning_circle", "zigzag", "initial_turning", "pullout"),
+    "heading_deg": ("zigzag",),
+    "hold_s": ("pullout", "spiral"),
+    "spiral_angles_deg": ("spiral",),
+}
+
+
+def _setup(req: ManoeuvreSettings, budget: work.Budget | None) -> tuple[manoeuvres.Setup, dict[str, str]]:
+    vessel = vessel_for(req.vessel)
+    params, steering_fields = overrides(req.parameters, req.steering)
+    fields = {**FIELDS, **steering_fields}
+    with errors.physics(fields):
+        setup = manoeuvres.Setup(
+            vessel,
+            speed=req.speed_m_s,
+            overrides=params,
+            scales=req.parameter_scale,
+            approach=req.approach_s,
+            sample_time=req.sample_time_s,
+            budget=budget,
+        )
+        setup.max_rudder()  # resolves the parameters: refused here, naming them, if out of range
+    return setup, fields
+
+
+def _deg(x: float | None) -> float | None:
+    return None if x is None else x * DEG
+
+
+def _metrics(o: manoeuvres.Outcome) -> ManoeuvreMetrics:
+    out: dict[str, object] = {}
+    tm = o.turning
+    if tm is not None:
+        out.update(
+            advance_m=tm.advance,
+            transfer_m=tm.transfer,
+            tactical_diameter_m=tm.tactical_diameter,
+            steady_turning_diameter_m=tm.steady_diameter,
+            steady_turning_diameter_from_rates_m=tm.steady_diameter_from_rates,
+            steady_yaw_rate_deg_s=_deg(tm.steady_yaw_rate),
+            steady_speed_m_s=tm.steady_speed,
+            speed_loss_percent=None if tm.speed_loss is None else 100.0 * tm.speed_loss,
+            steady_drift_angle_deg=_deg(tm.steady_drift_angle),
+            steady_heel_deg=_deg(tm.steady_heel),
+            steady_pivot_point_m=tm.steady_pivot_point,
+            heading_marks=[
+                HeadingMarkOut(
+                    heading_change_deg=m.change * DEG,
+                    time_s=m.time,
+                    speed_m_s=m.speed,
+                    advance_m=m.advance,
+                    transfer_m=m.transfer,
+                )
+                for m in tm.marks
+            ],
+        )
+    if o.max_heel is not None:  # the largest heel after the rudder order, for every manoeuvre
+        out.update(max_heel_deg=o.max_heel[0] * DEG, max_heel_time_s=o.max_heel[1])
+    it = o.initial
+    if it is not None:
+        out.update(
+            initial_turning_time_s=it.time,
+            initial_turning_distance_m=it.distance,
+            initial_turning_advance_m=it.advance,
+        )
+    zz = o.zigzag
+    if zz is not None:
+        angles = [x.angle * DEG for x in zz.overshoots]
+        out.update(
+            first_overshoot_deg=angles[0] if len(angles) > 0 else None,
+            second_overshoot_deg=angles[1] if len(angles) > 1 else None,
+            third_overshoot_deg=angles[2] if len(angles) > 2 else None,
+            overshoots=[
+                OvershootOut(
+                    index=x.index,
+                    angle_deg=x.angle * DEG,
+                    time_s=x.time,
+                    heading_change_deg=x.heading * DEG,
+                )
+                for x in zz.overshoots
+            ],
+            reversal_times_s=list(zz.reversals),
+            zigzag_initial_turning_time_s=zz.initial_turning_time,
+            time_to_check_yaw_s=zz.time_to_check_yaw,
+            zigzag_period_s=zz.period,
+        )
+    po = o.pullout
+    if po is not None:
+        out.update(
+            pullout_steady_yaw_rate_deg_s=po.steady_yaw_rate * DEG,
+            residual_yaw_rate_deg_s=po.residual_yaw_rate * DEG,
+        )
+    if o.spiral:
+        out["spiral"] = [
+            SpiralPointOut(
+                rudder_deg=p.rudder * DEG,
+                yaw_rate_deg_s=p.yaw_rate * DEG,
+                branch="down" if p.branch == "down" else "up",
+                drift_deg_s=p.drift * DEG,
+            )
+            for p in o.spiral
+        ]
+    if o.hysteresis is not None:
+        out.update(
+            hysteresis_width_deg=o.hysteresis.width * DEG,
+            hysteresis_height_deg_s=o.hysteresis.height * DEG,
+            hysteresis_rudder_deg=[d * DEG for d in o.hysteresis.loop_rudder],
+            hysteresis_unsettled_rudder_deg=[d * DEG for d in o.hysteresis.unsettled_rudder],
+        )
+    return ManoeuvreMetrics.model_validate(out, strict=False)
+
+
+def _criteria(items: Sequence[manoeuvres.Criterion]) -> list[CriterionOut]:
+    return [
+        CriterionOut(
+            name=c.name, value=c.value, limit=c.limit, unit=c.unit, passed=c.passed, reference=c.reference
+        )
+        for c in items
+    ]
+
+
+def _response(
+    setup: manoeuvres.Setup, o: manoeuvres.Outcome, with_series: bool, compute_ms: float
+) -> tuple[ManoeuvreResponse, dict[str, Any]]:
+    """The response without its arrays, and the arrays (time and series) to write into it."""
+    arrays = series_arrays(o.result) if with_series else {}
+    model = ManoeuvreResponse(
+        vessel=setup.vessel.id,
+        kind=o.kind,  # type: ignore[arg-type]  # one of KINDS
+        side="port" if o.side == "port" else "starboard",
+        rudder_deg=o.rudder * DEG,
+        heading_deg=_deg(o.heading),
+        speed_m_s=setup.approach_speed,
+        length_m=setup.vessel.length,
+        l_over_v_s=setup.l_over_v,
+        execute_s=o.t_execute,
+        status="ok" if o.result.status == "ok" else "diverged",
+        messages=list(o.messages),
+        time_s=[] if with_series else None,
+        series=Series(**{name: [] for name in arrays}) if with_series else None,
+        metrics=_metrics(o),
+        criteria=_criteria(o.criteria),
+        compute_ms=compute_ms,
+    )
+    return model, ({"time_s": o.result.time, "series": arrays} if with_series else {})
+
+
+def run_manoeuvre(req: ManoeuvreRequest, budget: work.Budget | None) -> bytes:
+    """One manoeuvre as JSON. Call it in a compute thread."""
+    for name, kinds in APPLIES_TO.items():  # a setting the manoeuvre would ignore is an error, not a no-op
+        if getattr(req, name) is not None and req.kind not in kinds:
+            raise errors.field_error(
+                422, name, f"{name} does not apply to a {req.kind}; it is used by: {', '.join(kinds)}"
+            )
+    t0 = time.perf_counter()
+    setup, fields = _setup(req, budget)
+    rad = math.radians
+    with errors.physics(fields):
+        outcome = manoeuvres.run(
+            req.kind,
+            setup,
+            side=req.side,
+            rudder=None if req.rudder_deg is None else rad(req.rudder_deg),
+            heading=None if req.heading_deg is None else rad(req.heading_deg),
+            hold=req.hold_s,
+            angles=None if req.spiral_angles_deg is None else tuple(rad(a) for a in req.spiral_angles_deg),
+        )
+    return render.json_body(*_response(setup, outcome, True, 1e3 * (time.perf_counter() - t0)))
+
+
+def run_report(req: ReportRequest, budget: work.Budget | None) -> bytes:
+    """The standard-manoeuvre report as JSON. Call it in a compute thread."""
+    t0 = time.perf_counter()
+    setup, fields = _setup(req, budget)
+    with errors.physics(fields):
+        rep = manoeuvres.standard_report(setup)
+    parts = [_response(setup, o, req.include_series, 0.0) for o in rep.outcomes]
+    model = ReportResponse(
+        vessel=setup.vessel.id,
+        speed_m_s=setup.approach_speed,
+        length_m=setup.vessel.length,
+        l_over_v_s=setup.l_over_v,
+        manoeuvres=[m for m, _ in parts],
+        criteria=_criteria(rep.criteria),
+        notes=list(rep.notes),
+        compute_ms=1e3 * (time.perf_counter() - t0),
+    )
+    body: dict[str, Any] = model.model_dump(mode="json")
+    for entry, (_, arrays) in zip(body["manoeuvres"], parts, strict=True):
+        entry.update(arrays)
+    return render.json_body(body)

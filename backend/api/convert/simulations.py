@@ -1,0 +1,211 @@
+"""POST /simulations and /simulations/batch: request -> prepared run -> time history -> JSON, CSV, .mat.
+
+A new rudder command kind is one entry of :data:`COMMANDS` here (besides its physics in
+``backend/ships/commands.py`` and its schema in ``shared_models.simulation.COMMANDS``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+
+from backend.api import errors, render
+from backend.api.convert.common import DEG, overrides, series_arrays, vessel_for
+from backend.ships import commands, linear_model, simulate, work
+from backend.ships.errors import CommandError
+from backend.ships.vessels.base import Vessel
+from shared_models import simulation as schema
+from shared_models.simulation import (
+    BatchRequest,
+    Series,
+    SimulationRequest,
+    SimulationResponse,
+    Summary,
+)
+
+rad = math.radians
+
+
+def _chirp(r: schema.ChirpCommand, duration: float) -> commands.Command:
+    sweep = duration - r.start_s
+    if sweep <= 0:
+        raise CommandError("the chirp must start before the end of the run", "start")
+    return commands.Chirp(rad(r.amplitude_deg), r.period_start_s, r.period_end_s, sweep, r.start_s)
+
+
+COMMANDS: dict[type[Any], Callable[[Any, float], commands.Command]] = {
+    schema.StepCommand: lambda r, _: commands.Step(rad(r.angle_deg), r.start_s),
+    schema.SineCommand: lambda r, _: commands.Sine(
+        rad(r.amplitude_deg), r.period_s, rad(r.bias_deg), r.start_s
+    ),
+    schema.ChirpCommand: _chirp,
+    schema.ZigZagCommand: lambda r, _: commands.ZigZag(
+        rad(r.angle_deg), rad(r.heading_deg), r.first == "port", r.start_s
+    ),
+    schema.TimeSeriesCommand: lambda r, _: commands.TimeSeries(
+        tuple(r.time_s), tuple(rad(a) for a in r.angle_deg)
+    ),
+}
+"""Each rudder command schema -> the physics command (radians), given the run's duration."""
+
+MODELS: dict[str, Callable[[Vessel, str], Vessel]] = {
+    "nonlinear": lambda vessel, _method: vessel,
+    "linear": linear_model.linear_twin,
+}
+"""``model`` -> the vessel that is integrated (the linear model is a vessel-like twin)."""
+
+FIELDS = {  # physics names -> request fields
+    "duration": "duration_s",
+    "sample_time": "sample_time_s",
+    "speed": "initial_speed_m_s",
+    "initial_heel": "initial_heel_deg",
+    "method": "linear_method",
+    "angle": "rudder.angle_deg",
+    "start": "rudder.start_s",
+    "amplitude": "rudder.amplitude_deg",
+    "period": "rudder.period_s",
+    "bias": "rudder.bias_deg",
+    "amplitude + bias": "rudder.amplitude_deg",
+    "period_start": "rudder.period_start_s",
+    "period_end": "rudder.period_end_s",
+    "sweep": "rudder.start_s",
+    "heading": "rudder.heading_deg",
+    "time": "rudder.time_s",
+}
+
+Format = Literal["json", "csv", "mat"]
+
+
+@dataclass(frozen=True)
+class Prepared:
+    request: SimulationRequest
+    run: simulate.Run
+
+
+def command(req: SimulationRequest) -> commands.Command:
+    """The physics command (radians) of the request's rudder command."""
+    return COMMANDS[type(req.rudder)](req.rudder, req.duration_s)
+
+
+def prepare(req: SimulationRequest) -> Prepared:
+    """Everything checked, the parameters resolved and the work counted; no integration yet."""
+    vessel = vessel_for(req.vessel)
+    params, steering_fields = overrides(req.parameters, req.steering)
+    with errors.physics({**FIELDS, **steering_fields}):
+        run = simulate.prepare(
+            MODELS[req.model](vessel, req.linear_method),
+            command(req),
+            duration=req.duration_s,
+            sample_time=req.sample_time_s,
+            speed=req.initial_speed_m_s,
+            overrides=params,
+            scales=req.parameter_scale,
+            initial_heel=math.radians(req.initial_heel_deg),
+        )
+    return Prepared(req, run)
+
+
+@dataclass(frozen=True)
+class Outcome:
+    request: SimulationRequest
+    result: simulate.SimulationResult
+    compute_ms: float
+
+
+def execute(prepared: Prepared, budget: work.Budget | None) -> Outcome:
+    t0 = time.perf_counter()
+    with errors.physics(FIELDS):
+        result = simulate.execute(prepared.run, budget)
+    return Outcome(prepared.request, result, 1e3 * (time.perf_counter() - t0))
+
+
+def summary(result: simulate.SimulationResult) -> Summary:
+    s = result.series
+    return Summary(
+        max_abs_heel_deg=float(np.max(np.abs(s["phi"]))) * DEG if "phi" in s and s["phi"].size else None,
+        final_heading_deg=float(s["psi"][-1]) * DEG if "psi" in s and s["psi"].size else None,
+        final_yaw_rate_deg_s=float(s["r"][-1]) * DEG if "r" in s and s["r"].size else None,
+        min_speed_m_s=float(np.min(s["speed"])) if "speed" in s and s["speed"].size else None,
+    )
+
+
+def response(o: Outcome) -> tuple[SimulationResponse, dict[str, Any]]:
+    """The response without its arrays (validated against the schema) and the arrays to write into it."""
+    r = o.result
+    arrays = series_arrays(r)
+    model = SimulationResponse(
+        vessel=r.vessel,
+        model=o.request.model,
+        status="ok" if r.status == "ok" else "diverged",
+        message=r.message,
+        diverged_at_s=r.diverged_at,
+        time_s=[],
+        series=Series(**{name: [] for name in arrays}),
+        summary=summary(r),
+        compute_ms=o.compute_ms,
+    )
+    return model, {"time_s": r.time, "series": arrays}
+
+
+def json_body(o: Outcome) -> bytes:
+    return render.json_body(*response(o))
+
+
+def table(o: Outcome) -> dict[str, np.ndarray]:
+    """``time_s`` and every present series, in the response's order (CSV and .mat)."""
+    return {"time_s": o.result.time, **series_arrays(o.result)}
+
+
+RENDER: dict[str, tuple[Callable[[Outcome], bytes], str]] = {
+    "json": (json_body, "application/json"),
+    "csv": (lambda o: render.csv_body(table(o)), "text/csv"),
+    "mat": (lambda o: render.mat_body(table(o)), "application/x-matlab-data"),
+}
+
+
+def run(req: SimulationRequest, fmt: Format, budget: work.Budget) -> tuple[bytes, str]:
+    """One run, rendered: (body, media type). Call it in a compute thread."""
+    body, media = RENDER[fmt]
+    return body(execute(prepare(req), budget)), media
+
+
+def check_batch(prepared: list[Prepared], limits: work.Limits = work.LIMITS) -> None:
+    """Refuse a batch whose runs together exceed the published samples or steps."""
+    samples = sum(p.run.samples for p in prepared)
+    steps = sum(p.run.steps for p in prepared)
+    if samples > limits.max_batch_samples:
+        raise errors.field_error(
+            422,
+            "runs",
+            f"the batch would give {samples} output samples; at most {limits.max_batch_samples} in one "
+            "batch (fewer runs, shorter runs or a longer sample time)",
+        )
+    if steps > limits.max_batch_steps:
+        raise errors.field_error(
+            422,
+            "runs",
+            f"the batch would take {steps} RK4 steps; at most {limits.max_batch_steps} in one batch",
+        )
+
+
+def run_batch(req: BatchRequest, budget: work.Budget) -> bytes:
+    """Every run checked and counted before the first starts; then run in order, rendered as JSON."""
+    prepared = []
+    for i, r in enumerate(req.runs):
+        try:
+            prepared.append(prepare(r))
+        except errors.ApiError as err:
+            raise errors.prefixed(err, f"runs.{i}.") from None
+    check_batch(prepared)
+    parts = []
+    for i, p in enumerate(prepared):
+        try:
+            parts.append(json_body(execute(p, budget)))
+        except errors.ApiError as err:
+            raise errors.prefixed(err, f"runs.{i}.") from None
+    return b'{"results":[' + b",".join(parts) + b"]}"
