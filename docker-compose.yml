@@ -7,6 +7,12 @@ services:
     command: ["python", "-m", "backend", "--host", "0.0.0.0", "--port", "8000"]
     environment:
       RUDDERLAB_CORS_ORIGINS: "http://localhost:8080,http://127.0.0.1:8080"
+      # the server's connection limits, as `python -m backend` sets them by default (backend/api/server.py)
+      RUDDERLAB_HEADER_TIMEOUT_S: "10"
+      RUDDERLAB_KEEP_ALIVE_S: "5"
+      RUDDERLAB_MAX_CONNECTIONS: "200"
+      # compute: one slot per core (unset), a queue of 4 per slot, a 60 s deadline (backend/api/compute.py)
+      RUDDERLAB_REQUEST_DEADLINE_S: "60"
     ports:
       - "8000:8000"
     healthcheck:
@@ -14,7 +20,7 @@ services:
       interval: 10s
       timeout: 3s
       retries: 5
-      start_period: 20s
+      start_period: 60s  # /health is 503 "warming" while the kernels compile
   frontend:
     build:
       context: .

@@ -42,8 +42,8 @@ def main() -> int:
                 [sys.executable, "-m", "backend", "--host", args.host, "--port", str(args.api_port)], env=env
             )
         )
-        if not wait_for(f"{api}/api/v1/health", 60.0):
-            print("the backend did not answer within 60 s", file=sys.stderr)
+        if not wait_for(f"{api}/api/v1/health", 180.0):  # 503 "warming" while the kernels compile
+            print("the backend was not ready within 180 s", file=sys.stderr)
             return 1
         print(f"\n  RudderLab REST API : {api}/api/v1   (OpenAPI docs: {api}/docs)")
         if importlib.util.find_spec("frontend.__main__") is not None:

@@ -68,7 +68,17 @@ class Limits(Schema):
     )
 
 
+class ComputeState(Schema):
+    running: int = Field(description="Computations running now.")
+    waiting: int = Field(description="Computations waiting for a slot now.")
+    cancelled: int = Field(
+        description="Computations stopped since the start: the client went away, or the deadline passed."
+    )
+    refused: int = Field(description="Requests answered 503 since the start (no slot, queue full).")
+
+
 class Health(Schema):
-    status: str = Field(description="'ok' when the service answers.")
+    status: str = Field(description="'ok' when the service is ready; 'warming' (with 503) while it compiles.")
     version: str = Field(description="RudderLab version.")
     limits: Limits | None = Field(None, description="The published limits of a request.")
+    compute: ComputeState | None = Field(None, description="What the compute gate is doing.")

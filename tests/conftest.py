@@ -6,11 +6,17 @@ import os
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Iterator
+from contextlib import contextmanager
 
 import httpx
 import pytest
+
+# a safety net for a busy machine (imports and numba's compilation before /health says 200): the wait is
+# for /health, not for time
+START_TIMEOUT_S = 300.0
 
 
 def free_port() -> int:
@@ -19,36 +25,53 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
+@contextmanager
+def backend_server(**env: str) -> Iterator[tuple[str, subprocess.Popen[bytes]]]:
+    """``python -m backend`` on a free loopback port with ``env`` added; yields (URL, process) once
+    GET /api/v1/health answers 200, and stops the process afterwards."""
+    port = free_port()
+    # stderr to a file, not a pipe: a pipe nobody reads fills up (64 KiB of logged tracebacks) and then
+    # blocks the server in its next log write, a hang that looks like a slow machine
+    with tempfile.TemporaryFile() as err:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "backend", "--port", str(port)],
+            stdout=subprocess.DEVNULL,
+            stderr=err,
+            env=dict(os.environ, PYTHONUNBUFFERED="1", **env),
+        )
+        url = f"http://127.0.0.1:{port}"
+        deadline = time.monotonic() + START_TIMEOUT_S
+        try:
+            while True:
+                try:  # 200, not 503 {"status": "warming"} while the kernels compile
+                    if httpx.get(f"{url}/api/v1/health", timeout=5.0).status_code == 200:
+                        break
+                except httpx.TransportError:
+                    pass
+                if time.monotonic() > deadline:
+                    raise RuntimeError(f"backend did not answer /health within {START_TIMEOUT_S:g} s")
+                try:  # wait for the process to exit (a start-up error) for at most 0.1 s, then ask again
+                    proc.wait(timeout=0.1)
+                except subprocess.TimeoutExpired:
+                    continue
+                err.seek(0)
+                raise RuntimeError(f"backend exited at start-up: {err.read().decode(errors='replace')}")
+            yield url, proc
+        finally:
+            proc.terminate()
+            try:
+                proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+
+
 @pytest.fixture(scope="session")
 def api_url() -> Iterator[str]:
-    port = free_port()
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "backend", "--port", str(port)],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        # room for the tests' 20 concurrent requests in the compute queue (tests/api/test_limits.py
-        # checks the 503 of a full queue on a server of its own)
-        env=dict(os.environ, PYTHONUNBUFFERED="1", RUDDERLAB_COMPUTE_QUEUE="64"),
-    )
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 60
-    while True:
-        try:
-            if httpx.get(f"{url}/api/v1/health", timeout=1.0).status_code == 200:
-                break
-        except httpx.TransportError:
-            pass
-        if time.monotonic() > deadline:
-            raise RuntimeError("backend did not answer /health within 60 s")
-        try:  # wait for the process to exit (a start-up error) for at most 0.1 s, then ask again
-            proc.wait(timeout=0.1)
-        except subprocess.TimeoutExpired:
-            continue
-        err = proc.stderr.read().decode() if proc.stderr else ""
-        raise RuntimeError(f"backend exited at start-up: {err}")
-    yield url
-    proc.terminate()
-    proc.wait(timeout=10)
+    # room for the tests' 20 concurrent requests in the compute queue (tests/api/test_limits.py checks the
+    # 503 of a full queue on a server of its own)
+    with backend_server(RUDDERLAB_COMPUTE_QUEUE="64") as (url, _):
+        yield url
 
 
 @pytest.fixture(scope="session")

@@ -6,13 +6,25 @@ import os
 import threading
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
+from typing import Any
 
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
+from fastapi.openapi.utils import get_openapi
+from pydantic.json_schema import models_json_schema
 
 from backend import __version__
 from backend.api import compute, errors, jobs
-from backend.api.routes import dynamics, health, linearizations, manoeuvres, sensitivity, simulations, vessels
+from backend.api.routes import (
+    deps,
+    dynamics,
+    health,
+    linearizations,
+    manoeuvres,
+    sensitivity,
+    simulations,
+    vessels,
+)
 from backend.ships import simulate
 
 API_PREFIX = "/api/v1"
@@ -21,9 +33,14 @@ DEFAULT_ORIGINS = "http://127.0.0.1:8080,http://localhost:8080"  # the dashboard
 
 @asynccontextmanager
 async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-    # numba compiles the kernels on first use (~5 s); do it now, off the event loop, so /health answers
-    # at once and the first user request does not pay for it.
-    threading.Thread(target=simulate.warm_up, name="rudderlab-warm-up", daemon=True).start()
+    # numba compiles the kernels on first use (~5 s); do it now, off the event loop. Compiling holds the
+    # interpreter, so /health says "warming" (503) until it is done: a client that waits for 200 (make run,
+    # the dashboard, the tests) never meets a request stalled behind the compiler.
+    def warm() -> None:
+        simulate.warm_up()
+        app.state.warm.set()
+
+    threading.Thread(target=warm, name="rudderlab-warm-up", daemon=True).start()
     yield
     app.state.sensitivity_jobs.shutdown()
     app.state.gate.shutdown()
@@ -62,8 +79,27 @@ def create_app(
     # per app, so that nothing is shared between two apps (tests) and jobs die with their app
     app.state.sensitivity_jobs = jobs.JobRegistry()
     app.state.sensitivity_settings = sensitivity_settings or jobs.SensitivitySettings.from_env()
+    app.openapi = lambda: _openapi(app)  # type: ignore[method-assign]
+    app.state.warm = threading.Event()
     app.state.gate = compute.Gate(gate_settings or compute.GateSettings.from_env())
     return app
+
+
+def _openapi(app: FastAPI) -> dict[str, Any]:
+    """FastAPI's document, with the schemas of the request bodies that are validated in compute threads
+    (``routes/deps.py``: FastAPI does not see them as body parameters)."""
+    if app.openapi_schema is None:
+        schema = get_openapi(
+            title=app.title, version=app.version, description=app.description, routes=app.routes
+        )
+        _, defs = models_json_schema(
+            [(m, "validation") for m in deps.BODY_MODELS], ref_template="#/components/schemas/{model}"
+        )
+        components = schema.setdefault("components", {}).setdefault("schemas", {})
+        for name, body in defs.get("$defs", {}).items():
+            components.setdefault(name, body)
+        app.openapi_schema = schema
+    return app.openapi_schema
 
 
 app = create_app()

@@ -54,30 +54,44 @@ class Gate:
         self.settings = settings
         self._slots = asyncio.Semaphore(settings.slots)
         self._waiting = 0
-        self._pool = ThreadPoolExecutor(settings.slots, thread_name_prefix="rudderlab-compute")
+        self.running = 0
+        self.cancelled = 0  # stopped because the client went away or the deadline passed
+        self.refused = 0  # answered 503 at once or after the queue timeout
+        # compute threads run niced: the event loop (requests, /health, 503s) always gets the CPU first
+        self._pool = ThreadPoolExecutor(
+            settings.slots, thread_name_prefix="rudderlab-compute", initializer=work.lower_priority
+        )
 
     async def run(self, request: Request | None, fn: Callable[[work.Budget], T]) -> T:
         """``fn(budget)`` in a compute thread once a slot is free; 503 (Retry-After) when the queue is full
         or no slot frees within the queue timeout, or when the deadline stops the computation."""
         await self._acquire()
+        self.running += 1
+        budget = work.Budget(self.settings.deadline_s)
         try:
-            budget = work.Budget(self.settings.deadline_s)
             future = asyncio.get_running_loop().run_in_executor(self._pool, fn, budget)
             while True:
                 done, _ = await asyncio.wait({future}, timeout=DISCONNECT_POLL_S)
                 if done:
                     break
-                if request is not None and await request.is_disconnected():
+                if request is not None and not budget.cancelled and await request.is_disconnected():
                     budget.cancel("the client disconnected")
             return future.result()
         finally:
+            self.running -= 1
+            self.cancelled += budget.cancelled
             self._slots.release()
+
+    @property
+    def waiting(self) -> int:
+        return self._waiting
 
     async def _acquire(self) -> None:
         if not self._slots.locked():
             await self._slots.acquire()
             return
         if self._waiting >= self.settings.queue:
+            self.refused += 1
             raise errors.busy(
                 f"{self.settings.slots} computations are running and {self._waiting} waiting (at most "
                 f"{self.settings.queue})"
@@ -86,6 +100,7 @@ class Gate:
         try:
             await asyncio.wait_for(self._slots.acquire(), self.settings.queue_timeout_s)
         except TimeoutError:
+            self.refused += 1
             raise errors.busy(
                 f"no compute slot became free within {self.settings.queue_timeout_s:g} s"
             ) from None

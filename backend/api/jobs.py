@@ -193,6 +193,7 @@ class JobRegistry:
             del self._jobs[key]
 
     def _work(self) -> None:
+        work.lower_priority()
         while True:
             job = self._queue.get()
             if job is None:

@@ -284,7 +284,9 @@ def simulate(
     return execute(run, budget)
 
 
-_POOL = ThreadPoolExecutor(max_workers=os.cpu_count() or 1, thread_name_prefix="rudderlab-batch")
+_POOL = ThreadPoolExecutor(
+    max_workers=os.cpu_count() or 1, thread_name_prefix="rudderlab-batch", initializer=work.lower_priority
+)
 
 
 def simulate_batch(

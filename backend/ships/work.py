@@ -8,6 +8,8 @@ went away, a DELETE of a job) or a passed deadline stops it within one chunk.
 
 from __future__ import annotations
 
+import contextlib
+import os
 import threading
 import time
 from dataclasses import dataclass
@@ -28,7 +30,6 @@ class Limits:
     max_batch_runs: int = 1000
     max_batch_samples: int = 2_000_000  # output samples of a whole batch (x 12 series)
     max_batch_steps: int = 20_000_000  # RK4 steps of a whole batch: about 40 s of one core
-    max_manoeuvre_steps: int = 20_000_000  # a standard-manoeuvre report, all its runs together
 
 
 LIMITS = Limits()
@@ -81,3 +82,15 @@ def check(budget: Budget | None) -> None:
     """:meth:`Budget.check` where a budget is given."""
     if budget is not None:
         budget.check()
+
+
+COMPUTE_NICE = 10  # the niceness of compute threads: below the threads that answer requests
+
+
+def lower_priority(nice: int = COMPUTE_NICE) -> None:
+    """Lower the calling thread's scheduling priority (Linux: each thread has its own niceness), so that a
+    thread doing minutes of integration never delays one that answers in milliseconds (/health, a 503).
+    A no-op where the platform does not allow it."""
+    with contextlib.suppress(AttributeError, OSError):
+        current = os.getpriority(os.PRIO_PROCESS, threading.get_native_id())
+        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), max(current, nice))

@@ -22,7 +22,7 @@ def describe(p: ParameterInfo, edit: ParameterEdit | None) -> str:
     derived = " Derived: recomputed from its inputs unless changed here." if p.derived else ""
     return (
         f"**{p.symbol}** = {p.value:.6g} {p.unit} (published, {p.source})  \n"
-        f"now: **{now:.6g} {p.unit}**  \n{p.description}{derived}"
+        f"now: **{now:.6g} {p.unit}** (admissible: {p.admissible})  \n{p.description}{derived}"
     )
 
 
@@ -53,8 +53,11 @@ class ParameterPanel:
     by_label: dict[str, str]
 
     def load(self, parameters: list[ParameterInfo]) -> None:
-        self.params = {p.name: p for p in parameters}
-        self.by_label = {label(p): p.name for p in parameters}
+        """The parameters the vessel's model uses (changing an unused one would change nothing, and the
+        service refuses it)."""
+        used = [p for p in parameters if p.unused is None]
+        self.params = {p.name: p for p in used}
+        self.by_label = {label(p): p.name for p in used}
         self.choice.options = list(self.by_label)
         self.choice.value = next(iter(self.by_label))
 

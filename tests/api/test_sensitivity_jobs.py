@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import pytest
 
 from backend.api import jobs
@@ -17,13 +19,17 @@ def tiny(changes: tuple[float, ...] = (10.0,)) -> sensitivity.Study:
 
 def test_job_runs_in_chunks_to_done() -> None:
     reg = jobs.JobRegistry(chunk_steps=40)  # 2 s runs = 20 steps: 2 runs per chunk
+    submitted = time.monotonic()
     job = reg.submit(tiny((-50.0, -10.0, 10.0, 50.0)), "max")
-    assert job.finished.wait(60)
+    assert job.finished.wait(120)
     view = job.snapshot()
     assert view.status == "done" and view.runs_done == 5 and view.progress == 1.0
     assert [r.change_percent for r in view.rows] == [-50.0, -10.0, 10.0, 50.0]
     assert len(view.baselines) == 1 and view.baselines[0].status == "ok"
-    assert reg.expires_in(view) == pytest.approx(jobs.TTL_S, abs=5.0)
+    # the job finished after `submitted`: at most the time since then has run off its TTL, however slow
+    expires_in = reg.expires_in(view)
+    since_submit = time.monotonic() - submitted
+    assert expires_in is not None and jobs.TTL_S - since_submit <= expires_in <= jobs.TTL_S
     assert job.snapshot(rows_from=3).rows_from == 3
     reg.shutdown()
 

@@ -8,28 +8,36 @@ import httpx
 
 
 def test_slow_run_does_not_stall_health(client: httpx.Client, api_url: str) -> None:
-    """While a batch of long runs (~3 s of computing) is in flight, /health still answers."""
+    """While a batch of long runs (~3 s of computing) is in flight, /health still answers. Only answers to
+    health requests sent after the batch request went out and received before its answer count, so
+    neither a fast nor a slow machine changes what is checked."""
     run = {
         "vessel": "naval_vessel",
         "duration_s": 3600,
         "sample_time_s": 10,
         "rudder": {"kind": "sine", "amplitude_deg": 10, "period_s": 30},
     }
+    sent = threading.Event()
     done = threading.Event()
     status: list[int] = []
 
     def slow() -> None:
-        with httpx.Client(timeout=120.0) as c:
-            status.append(
-                c.post(f"{api_url}/api/v1/simulations/batch", json={"runs": [run] * 50}).status_code
-            )
-        done.set()
+        try:
+            hooks = {"request": [lambda request: sent.set()]}
+            with httpx.Client(timeout=300.0, event_hooks=hooks) as c:
+                status.append(
+                    c.post(f"{api_url}/api/v1/simulations/batch", json={"runs": [run] * 50}).status_code
+                )
+        finally:
+            done.set()  # also after a transport error: the loop below must end
 
     thread = threading.Thread(target=slow)
     thread.start()
     answered_while_busy = 0
     while not done.is_set():
-        if client.get("/health").json()["status"] == "ok" and not done.is_set():
+        was_sent = sent.is_set()
+        ok = client.get("/health").json()["status"] == "ok"
+        if ok and was_sent and not done.is_set():
             answered_while_busy += 1
     thread.join()
     assert status == [200]

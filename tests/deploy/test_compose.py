@@ -6,7 +6,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import pytest
 import yaml
+
+from backend.api.compute import GateSettings
+from backend.api.server import ServerSettings
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -51,3 +55,14 @@ def test_dockerfile_copies_every_package() -> None:
     for pkg in ("backend", "frontend", "shared_models", "pyproject.toml"):
         assert f"COPY {pkg}" in text or f" {pkg} " in text
     assert "EXPOSE 8000 8080" in text
+
+
+def test_compose_runs_the_server_with_its_default_limits(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The deployed service has the same header timeout, keep-alive, connection limit and deadline as
+    `python -m backend` (and so as the tests): each setting parses with the service's own reader."""
+    env = load()["services"]["backend"]["environment"]
+    assert {"RUDDERLAB_HEADER_TIMEOUT_S", "RUDDERLAB_KEEP_ALIVE_S", "RUDDERLAB_MAX_CONNECTIONS"} <= set(env)
+    for key, value in env.items():
+        monkeypatch.setenv(key, str(value))
+    assert ServerSettings.from_env("0.0.0.0", 8000) == ServerSettings("0.0.0.0", 8000)
+    assert GateSettings.from_env().deadline_s == 60.0

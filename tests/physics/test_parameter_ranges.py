@@ -12,8 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from backend.ships import sensitivity, terms
-from backend.ships.errors import ModelError, ParameterError, ShipsError
+from backend.ships import commands, sensitivity, simulate, terms, work
+from backend.ships.errors import CancelledError, ModelError, ParameterError, ShipsError, WorkLimitError
 from backend.ships.params import ANY, Range
 from backend.ships.vessels import VESSELS, naval_vessel
 from backend.ships.vessels.base import Built, Vessel
@@ -352,3 +352,31 @@ def test_the_published_model_is_finite(vessel_id: str) -> None:
     x = built.x0.copy()
     v.rhs(x, math.radians(5.0), built.P, built.S, dx, np.zeros(64))
     assert np.all(np.isfinite(dx))
+
+
+def test_work_beyond_the_limits_is_refused_before_integration() -> None:
+    """The fastest admissible servo (T_delta 0.01 s: 0.005 s steps) over the longest run (7200 s) takes
+    1.44 million steps, within the published 2 million; a smaller limit shows the count is the one the
+    integrator would take (servo sub-steps included) and is checked before any step."""
+    step = commands.Step(math.radians(10))
+    run = simulate.prepare(
+        "naval_vessel", step, duration=7200.0, sample_time=1.0, overrides={"T_delta": 0.01}
+    )
+    assert run.samples == 7201 and run.steps == 7200 * 200 <= work.LIMITS.max_steps_per_run
+    small = work.Limits(max_steps_per_run=run.steps - 1)
+    with pytest.raises(WorkLimitError, match="1440000 RK4 steps"):
+        simulate.prepare(
+            "naval_vessel", step, duration=7200.0, sample_time=1.0, overrides={"T_delta": 0.01}, limits=small
+        )
+    with pytest.raises(WorkLimitError, match="72001 samples; at most 7200"):
+        simulate.prepare("naval_vessel", step, duration=7200.0, limits=work.Limits(max_samples_per_run=7200))
+
+
+def test_a_cancelled_budget_stops_a_run_within_one_chunk() -> None:
+    budget = work.Budget()
+    budget.cancel("test")
+    with pytest.raises(CancelledError, match="test"):
+        simulate.simulate("naval_vessel", commands.Step(0.1), duration=7200.0, budget=budget)
+    expired = work.Budget(deadline_s=0.0)
+    with pytest.raises(CancelledError, match="deadline"):
+        simulate.simulate_batch("naval_vessel", commands.Step(0.1), [simulate.Variant()] * 3, budget=expired)

@@ -2,12 +2,46 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated, Any, TypeVar
 
 from fastapi import Depends, Request
+from fastapi.exceptions import RequestValidationError
+from pydantic import BaseModel, ValidationError
 
 from backend.api.compute import Gate
 from shared_models import ErrorBody
+
+M = TypeVar("M", bound=BaseModel)
+
+BODY_MODELS: list[type[BaseModel]] = []
+"""Request bodies validated in a compute thread (:func:`parse`); ``app.py`` adds their schemas to the
+OpenAPI document, which FastAPI would otherwise only know from a body parameter."""
+
+
+def body_doc(model: type[BaseModel], example: Any) -> dict[str, Any]:
+    """``openapi_extra`` documenting ``model`` as the JSON request body, with an example."""
+    BODY_MODELS.append(model)
+    schema = {"$ref": f"#/components/schemas/{model.__name__}"}
+    return {
+        "requestBody": {
+            "required": True,
+            "content": {"application/json": {"schema": schema, "example": example}},
+        }
+    }
+
+
+def parse(model: type[M], body: bytes) -> M:
+    """The request body as ``model``, validated by pydantic-core straight from the bytes. Call it in a
+    compute thread: a 2 MB batch takes 0.1 s to validate, which on the event loop would stall /health.
+    Errors are the same 422 as FastAPI's own validation (``errors.py``)."""
+    if not body.strip():
+        raise RequestValidationError([{"type": "missing", "loc": ("body",), "msg": "Field required"}])
+    try:
+        return model.model_validate_json(body)
+    except ValidationError as err:
+        raise RequestValidationError(
+            [{**e, "loc": ("body", *e["loc"])} for e in err.errors(include_url=False)]
+        ) from None
 
 
 def gate(request: Request) -> Gate:

@@ -6,7 +6,7 @@ from fastapi import APIRouter, Request
 from fastapi.responses import JSONResponse, Response
 
 from backend.api.convert import dynamics as convert
-from backend.api.routes.deps import ERRORS, GateDep
+from backend.api.routes.deps import ERRORS, GateDep, body_doc, parse
 from shared_models.dynamics import DynamicsRequest, DynamicsResponse
 
 router = APIRouter(prefix="/dynamics", tags=["dynamics"])
@@ -24,8 +24,12 @@ EXAMPLE = {
     response_model=DynamicsResponse,
     response_class=JSONResponse,
     responses=ERRORS,
-    openapi_extra={"requestBody": {"content": {"application/json": {"example": EXAMPLE}}}},
+    openapi_extra=body_doc(DynamicsRequest, EXAMPLE),
 )
-async def evaluate_dynamics(body: DynamicsRequest, request: Request, gate: GateDep) -> Response:
-    content = await gate.run(request, lambda _: convert.run_dynamics(body).model_dump_json().encode())
-    return Response(content, media_type="application/json")
+async def evaluate_dynamics(request: Request, gate: GateDep) -> Response:
+    raw = await request.body()
+
+    def compute(_: object) -> bytes:
+        return convert.run_dynamics(parse(DynamicsRequest, raw)).model_dump_json().encode()
+
+    return Response(await gate.run(request, compute), media_type="application/json")

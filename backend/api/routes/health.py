@@ -2,20 +2,27 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Request
+from fastapi.responses import JSONResponse, Response
 
 from backend import __version__
 from backend.api.errors import MAX_BODY_BYTES
 from backend.api.routes.deps import GateDep
 from backend.ships.work import LIMITS
 from shared_models import Health
-from shared_models.common import Limits
+from shared_models.common import ComputeState, Limits
 
 router = APIRouter(tags=["health"])
 
 
-@router.get("/health", summary="Service health and the published limits of a request")
-async def get_health(gate: GateDep) -> Health:
+@router.get(
+    "/health",
+    summary="Service health and the published limits of a request",
+    description="200 `ok` once the compiled kernels are ready; 503 `warming` (same body) until then.",
+    response_model=Health,
+    responses={503: {"model": Health, "description": "Still compiling the kernels: retry."}},
+)
+async def get_health(request: Request, gate: GateDep) -> Response:
     conf = gate.settings
     limits = Limits(
         max_body_bytes=MAX_BODY_BYTES,
@@ -30,4 +37,14 @@ async def get_health(gate: GateDep) -> Health:
         compute_queue=conf.queue,
         request_deadline_s=conf.deadline_s,
     )
-    return Health(status="ok", version=__version__, limits=limits)
+    state = ComputeState(
+        running=gate.running, waiting=gate.waiting, cancelled=gate.cancelled, refused=gate.refused
+    )
+    if not request.app.state.warm.is_set():
+        body = Health(status="warming", version=__version__, limits=limits, compute=state)
+        return JSONResponse(
+            status_code=503, content=body.model_dump(mode="json"), headers={"Retry-After": "1"}
+        )
+    return JSONResponse(
+        Health(status="ok", version=__version__, limits=limits, compute=state).model_dump(mode="json")
+    )

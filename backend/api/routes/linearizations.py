@@ -6,7 +6,7 @@ from fastapi import APIRouter, Request
 from fastapi.responses import JSONResponse, Response
 
 from backend.api.convert import linearizations as convert
-from backend.api.routes.deps import ERRORS, GateDep
+from backend.api.routes.deps import ERRORS, GateDep, body_doc, parse
 from shared_models.linearization import LinearizationRequest, LinearizationResponse
 
 router = APIRouter(prefix="/linearizations", tags=["linearizations"])
@@ -24,12 +24,12 @@ router = APIRouter(prefix="/linearizations", tags=["linearizations"])
     response_model=LinearizationResponse,
     response_class=JSONResponse,
     responses=ERRORS,
-    openapi_extra={
-        "requestBody": {
-            "content": {"application/json": {"example": {"vessel": "naval_vessel", "speed_m_s": 8.0}}}
-        }
-    },
+    openapi_extra=body_doc(LinearizationRequest, {"vessel": "naval_vessel", "speed_m_s": 8.0}),
 )
-async def create_linearization(body: LinearizationRequest, request: Request, gate: GateDep) -> Response:
-    content = await gate.run(request, lambda _: convert.run_linearization(body).model_dump_json().encode())
-    return Response(content, media_type="application/json")
+async def create_linearization(request: Request, gate: GateDep) -> Response:
+    raw = await request.body()
+
+    def compute(_: object) -> bytes:
+        return convert.run_linearization(parse(LinearizationRequest, raw)).model_dump_json().encode()
+
+    return Response(await gate.run(request, compute), media_type="application/json")

@@ -6,7 +6,7 @@ from fastapi import APIRouter, Request
 from fastapi.responses import JSONResponse, Response
 
 from backend.api.convert import manoeuvres as convert
-from backend.api.routes.deps import ERRORS, GateDep
+from backend.api.routes.deps import ERRORS, GateDep, body_doc, parse
 from shared_models.manoeuvres import ManoeuvreRequest, ManoeuvreResponse, ReportRequest, ReportResponse
 
 router = APIRouter(prefix="/manoeuvres", tags=["manoeuvres"])
@@ -24,23 +24,13 @@ router = APIRouter(prefix="/manoeuvres", tags=["manoeuvres"])
     response_model=ManoeuvreResponse,
     response_class=JSONResponse,
     responses=ERRORS,
-    openapi_extra={
-        "requestBody": {
-            "content": {
-                "application/json": {
-                    "example": {
-                        "vessel": "naval_vessel",
-                        "kind": "zigzag",
-                        "rudder_deg": 10,
-                        "heading_deg": 10,
-                    }
-                }
-            }
-        }
-    },
+    openapi_extra=body_doc(
+        ManoeuvreRequest, {"vessel": "naval_vessel", "kind": "zigzag", "rudder_deg": 10, "heading_deg": 10}
+    ),
 )
-async def create_manoeuvre(body: ManoeuvreRequest, request: Request, gate: GateDep) -> Response:
-    content = await gate.run(request, lambda budget: convert.run_manoeuvre(body, budget))
+async def create_manoeuvre(request: Request, gate: GateDep) -> Response:
+    raw = await request.body()
+    content = await gate.run(request, lambda b: convert.run_manoeuvre(parse(ManoeuvreRequest, raw), b))
     return Response(content, media_type="application/json")
 
 
@@ -55,8 +45,9 @@ async def create_manoeuvre(body: ManoeuvreRequest, request: Request, gate: GateD
     response_model=ReportResponse,
     response_class=JSONResponse,
     responses=ERRORS,
-    openapi_extra={"requestBody": {"content": {"application/json": {"example": {"vessel": "naval_vessel"}}}}},
+    openapi_extra=body_doc(ReportRequest, {"vessel": "naval_vessel"}),
 )
-async def create_report(body: ReportRequest, request: Request, gate: GateDep) -> Response:
-    content = await gate.run(request, lambda budget: convert.run_report(body, budget))
+async def create_report(request: Request, gate: GateDep) -> Response:
+    raw = await request.body()
+    content = await gate.run(request, lambda b: convert.run_report(parse(ReportRequest, raw), b))
     return Response(content, media_type="application/json")

@@ -9,7 +9,7 @@ from fastapi.responses import JSONResponse, Response
 
 from backend.api import errors, jobs
 from backend.api.convert import sensitivity as convert
-from backend.api.routes.deps import ERRORS, GateDep
+from backend.api.routes.deps import ERRORS, GateDep, body_doc, parse
 from backend.ships import sensitivity, work
 from shared_models import ErrorBody
 from shared_models.sensitivity import (
@@ -71,27 +71,25 @@ def _job(reg: jobs.JobRegistry, job: jobs.Job | None, job_id: str, rows_from: in
         },
         429: {"model": ErrorBody, "description": "Too many jobs queued or running."},
     },
-    openapi_extra={"requestBody": {"content": {"application/json": {"example": EXAMPLE}}}},
+    openapi_extra=body_doc(SensitivityRequest, EXAMPLE),
 )
-async def create_sensitivity(
-    body: SensitivityRequest, request: Request, reg: JobsDep, conf: SettingsDep, gate: GateDep
-) -> Response:
-    def at_once(study: sensitivity.Study) -> bool:
-        large = study.n_runs > conf.sync_max_runs or study.n_steps > conf.sync_max_steps
-        return body.mode == "auto" and not large
+async def create_sensitivity(request: Request, reg: JobsDep, conf: SettingsDep, gate: GateDep) -> Response:
+    raw = await request.body()
 
-    def compute(budget: work.Budget) -> bytes | sensitivity.Study:
+    def compute(budget: work.Budget) -> bytes | tuple[sensitivity.Study, str]:
+        body = parse(SensitivityRequest, raw)
         study = convert.sensitivity_study(body)
-        if not at_once(study):
-            return study  # a job: planned here, run by the job worker
+        large = study.n_runs > conf.sync_max_runs or study.n_steps > conf.sync_max_steps
+        if body.mode == "job" or large:
+            return study, body.rank_by  # a job: planned here, run by the job worker
         return convert.run_sensitivity(study, body.rank_by, budget).model_dump_json().encode()
 
     outcome = await gate.run(request, compute)
     if isinstance(outcome, bytes):
         return Response(outcome, media_type="application/json")
-    study = outcome
+    study, rank_by = outcome
     try:
-        job = reg.submit(study, body.rank_by)
+        job = reg.submit(study, rank_by)
     except jobs.JobsFullError as err:
         raise errors.field_error(429, "mode", f"{err}; retry later or cancel a job") from None
     view = _job(reg, job, job.id)

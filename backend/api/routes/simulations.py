@@ -8,7 +8,8 @@ from fastapi import APIRouter, Header, Query, Request
 from fastapi.responses import JSONResponse, Response
 
 from backend.api.convert import simulations as convert
-from backend.api.routes.deps import ERRORS, GateDep
+from backend.api.routes.deps import ERRORS, GateDep, body_doc, parse
+from backend.ships import work
 from shared_models.simulation import BatchRequest, BatchResponse, SimulationRequest, SimulationResponse
 
 router = APIRouter(prefix="/simulations", tags=["simulations"])
@@ -32,19 +33,24 @@ EXAMPLE = {
     response_model=SimulationResponse,
     responses={**ERRORS, 200: {"content": {"text/csv": {}, "application/x-matlab-data": {}}}},
     response_class=JSONResponse,
-    openapi_extra={"requestBody": {"content": {"application/json": {"example": EXAMPLE}}}},
+    openapi_extra=body_doc(SimulationRequest, EXAMPLE),
 )
 async def create_simulation(
-    body: SimulationRequest,
     request: Request,
     gate: GateDep,
     format: Annotated[convert.Format | None, Query(description="json (default), csv or mat")] = None,
     accept: Annotated[str | None, Header()] = None,
 ) -> Response:
     fmt: convert.Format = format or ("csv" if accept and "text/csv" in accept else "json")
-    content, media = await gate.run(request, lambda budget: convert.run(body, fmt, budget))
-    headers = {"Content-Disposition": f'attachment; filename="{body.vessel}.mat"'} if fmt == "mat" else None
-    return Response(content, media_type=media, headers=headers)
+    raw = await request.body()
+
+    def compute(budget: work.Budget) -> Response:
+        body = parse(SimulationRequest, raw)
+        content, media = convert.run(body, fmt, budget)
+        disposition = {"Content-Disposition": f'attachment; filename="{body.vessel}.mat"'}
+        return Response(content, media_type=media, headers=disposition if fmt == "mat" else None)
+
+    return await gate.run(request, compute)
 
 
 @router.post(
@@ -58,10 +64,9 @@ async def create_simulation(
     response_model=BatchResponse,
     response_class=JSONResponse,
     responses=ERRORS,
-    openapi_extra={
-        "requestBody": {"content": {"application/json": {"example": {"runs": [EXAMPLE, EXAMPLE]}}}}
-    },
+    openapi_extra=body_doc(BatchRequest, {"runs": [EXAMPLE, EXAMPLE]}),
 )
-async def create_simulation_batch(body: BatchRequest, request: Request, gate: GateDep) -> Response:
-    content = await gate.run(request, lambda budget: convert.run_batch(body, budget))
+async def create_simulation_batch(request: Request, gate: GateDep) -> Response:
+    raw = await request.body()
+    content = await gate.run(request, lambda budget: convert.run_batch(parse(BatchRequest, raw), budget))
     return Response(content, media_type="application/json")
