@@ -76,10 +76,11 @@ class Gate:
                     break
                 if request is not None and not budget.cancelled and await request.is_disconnected():
                     budget.cancel("the client disconnected")
+            if budget.cancelled and future.exception() is not None:
+                self.cancelled += 1  # stopped by the deadline or the disconnect
             return future.result()
         finally:
             self.running -= 1
-            self.cancelled += budget.cancelled
             self._slots.release()
 
     @property

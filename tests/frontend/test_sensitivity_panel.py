@@ -72,7 +72,7 @@ def test_session_study_progress_and_bar_click(session: Session) -> None:
     sp = session.sensitivity
     sp.changes.value = "-50, 50"
     session._start_study()  # the button's callback
-    wait_for(session, lambda: session.study is not None and not sp.run.disabled, timeout=120)
+    wait_for(session, lambda: session.study is not None and not sp.run.disabled, timeout=400)
     study = session.study
     assert study is not None and study.vessel == "naval_vessel" and study.runs == 2 * (1 + 27 * 2)
     progress = session.study_progress

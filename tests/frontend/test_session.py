@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
+import time
 from collections.abc import Callable, Iterator
 
 import numpy as np
@@ -16,9 +17,22 @@ from frontend.session import Session
 from tests.conftest import free_port
 
 
-def wait_for(session: Session, condition: Callable[[], bool], timeout: float = 60.0) -> None:
+def wait_for(
+    session: Session, condition: Callable[[], bool], timeout: float = 180.0, poll: bool = False
+) -> None:
+    """Until ``condition`` holds, checked now and after every finished run or error (``session.changed``
+    is notified once a run's plots, texts and linear panel are all set). ``poll``: also every 0.1 s, for
+    a state reached without a notify (the notification while the worker retries a backend that is down).
+    ``timeout`` is a safety net for a busy machine, not an expected duration."""
+    deadline = time.monotonic() + timeout
     with session.changed:
-        assert session.changed.wait_for(condition, timeout=timeout), "condition not reached"
+        while not condition():
+            left = deadline - time.monotonic()
+            assert left > 0, (
+                f"condition not reached in {timeout:g} s; status: {session.status.content!r}; "
+                f"notifications: {session.notifications[-3:]}"
+            )
+            session.changed.wait(min(left, 0.1) if poll else left)
 
 
 @pytest.fixture
@@ -104,14 +118,16 @@ def test_backend_down_then_back(tmp_path: object) -> None:
     s = Session(server, api, [])
     backend = None
     try:
-        wait_for(s, lambda: any(t == "Backend unreachable" for t, _ in s.notifications), timeout=30)
+        wait_for(s, lambda: any(t == "Backend unreachable" for t, _ in s.notifications), poll=True)
         assert s.runs_done == 0 and "unreachable" in s.status.content
         backend = subprocess.Popen(
             [sys.executable, "-m", "backend", "--port", str(port)],
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
         )
-        wait_for(s, lambda: s.runs_done >= 1, timeout=90)
+        # the session retries every 2 s; the backend's start-up (numba's compilation) on a busy machine
+        # can take minutes
+        wait_for(s, lambda: s.runs_done >= 1, timeout=300)
         assert any(t == "Backend is back" for t, _ in s.notifications)
         assert s.current is not None and s.current.status == "ok"
     finally:
@@ -119,7 +135,11 @@ def test_backend_down_then_back(tmp_path: object) -> None:
         server.stop()
         if backend is not None:
             backend.terminate()
-            backend.wait(timeout=10)
+            try:
+                backend.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                backend.kill()
+                backend.wait()
 
 
 def test_three_dof_and_nomoto_vessels_say_what_they_lack(session: Session) -> None:

@@ -4,28 +4,36 @@ started by the test, the page loaded, the GUI operated like a user, screenshots 
 The dashboard runs in-process so the test can read each tab's session (plot data, ship pose) after
 acting through the browser only. Latency from a control change to the updated status in the browser
 (assigned in the same atomic update as the plot data) is measured and printed, not asserted.
+
+Nothing here depends on the machine's speed: a run plays for 30 s at the default speed and then stops by
+itself (its button turns from "Pause" into "Play"), so the test never assumes the playback is still running
+or already over; it reads the button and the session, acts, and waits for the state it needs. Every wait
+is for a condition (a text on the page, a session value, a rendered canvas); the timeouts are a safety net.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 import re
 import statistics
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 import viser.transforms as tf
-from playwright.sync_api import Page, sync_playwright
+from playwright.sync_api import Error as PlaywrightError
+from playwright.sync_api import Locator, Page, expect, sync_playwright
 
 from frontend.app import Dashboard
 from frontend.scene import pose
 from frontend.session import Session
 from tests.conftest import free_port
 
-pytestmark = pytest.mark.browser
+# a whole user session in SwiftShader: several minutes on a busy 2-core machine (the ini default is 600 s)
+pytestmark = [pytest.mark.browser, pytest.mark.timeout(1800)]
 CHROMIUM = "/usr/bin/chromium"
 ARGS = [
     "--headless",
@@ -48,6 +56,25 @@ LATENCY_PROBE = """() => {
   }).observe(document.body, {subtree: true, childList: true, characterData: true});
 }"""
 SHOTS = Path(__file__).resolve().parents[3] / "artifacts" / "screenshots"
+# The safety net of every Playwright wait (ms): a 2-core machine busy with other work renders SwiftShader
+# frames and runs simulations several times slower; no wait below relies on it being reached.
+TIMEOUT_MS = 180_000
+PLAY_BUTTON = re.compile(r"^\s*(Play|Pause)\s*$")
+# the visible uPlot canvases are drawn: each has painted pixels (uPlot draws axes and series at once)
+UPLOTS_PAINTED = """() => {
+  const cs = [...document.querySelectorAll('.uplot canvas')]
+    .filter(c => c.offsetParent !== null && c.width > 0);
+  return cs.length > 0 && cs.every(c => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    for (let i = 3; i < d.length; i += 4) if (d[i] !== 0) return true;
+    return false;
+  });
+}"""
+# a visible plotly figure whose text (title, legend, annotations) includes the argument
+PLOTLY_SHOWS = """(text) => [...document.querySelectorAll('.js-plotly-plot')].some(
+  p => p.offsetParent !== null && p.querySelector('.main-svg') !== null && p.textContent.includes(text))"""
+# resolves after the browser has produced two more frames: what is in the DOM now has been painted
+TWO_FRAMES = "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(true))))"
 
 
 @pytest.fixture(scope="module")
@@ -69,9 +96,10 @@ def browser() -> Iterator[object]:
 def open_tab(browser: object, dash: Dashboard) -> tuple[Page, Session]:
     before = set(dash.sessions)
     page = browser.new_page(viewport={"width": 1500, "height": 950})  # type: ignore[attr-defined]
+    page.set_default_timeout(TIMEOUT_MS)
     page.goto(f"http://127.0.0.1:{dash.port}")
-    page.wait_for_selector("canvas", timeout=60_000)
-    page.wait_for_function("document.body.innerText.includes('Run 1:')", timeout=90_000)
+    page.wait_for_selector("canvas")
+    wait_text(page, "Run 1:")
     new = set(dash.sessions) - before
     assert len(new) == 1
     return page, dash.sessions[new.pop()]
@@ -104,8 +132,78 @@ def set_number(page: Page, label: str, value: float) -> None:
     box.press("Enter")
 
 
+def wait_text(page: Page, text: str) -> None:
+    """Until the page shows ``text``."""
+    page.wait_for_function("t => document.body.innerText.includes(t)", arg=text)
+
+
 def wait_run(page: Page, n: int) -> None:
-    page.wait_for_function(f"document.body.innerText.includes('Run {n}:')", timeout=60_000)
+    wait_text(page, f"Run {n}:")
+
+
+def wait_until(what: str, condition: Callable[[], bool], timeout_s: float = TIMEOUT_MS / 1e3) -> None:
+    """Poll a condition on the session (server side) until it holds; fail after ``timeout_s``."""
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        assert time.monotonic() < deadline, f"not reached within {timeout_s:g} s: {what}"
+        time.sleep(0.05)
+
+
+def play_button(page: Page) -> Locator:
+    return page.get_by_role("button", name=PLAY_BUTTON)
+
+
+def set_playing(page: Page, session: Session, playing: bool) -> None:
+    """Bring the playback to ``playing`` through its button, as a user would: read what the button says
+    now and click it only if that is not the wanted state. A run stops by itself at its end (the button
+    turns from "Pause" into "Play" whenever that happens on this machine), so the state is re-read after
+    every click until the session and the button both show the wanted one."""
+    button = play_button(page)
+    want = "Pause" if playing else "Play"  # the label of a playing view is "Pause"
+    deadline = time.monotonic() + TIMEOUT_MS / 1e3
+    while True:
+        shown = button.inner_text().strip()
+        if shown == want and session.playback.playing == playing:
+            return
+        assert time.monotonic() < deadline, f"playback not {'playing' if playing else 'paused'}: {shown}"
+        if shown != want and session.playback.playing != playing:
+            button.click()
+            # the server's answer (a new label), or the run ending meanwhile: either way, look again
+            with contextlib.suppress(AssertionError):
+                expect(button).not_to_have_text(shown, timeout=10_000)
+        else:  # the label is still on its way to the browser: wait for it to match the session
+            with contextlib.suppress(AssertionError):
+                expect(button).to_have_text("Pause" if session.playback.playing else "Play", timeout=2_000)
+
+
+def wait_canvas_still(page: Page) -> None:
+    """Until two screenshots of the 3D canvas in a row are identical: the view has been drawn after the
+    last scene or camera change (SwiftShader takes its time on a busy machine). Only for a paused view."""
+    canvas = page.locator("canvas").first
+    previous = b""
+    deadline = time.monotonic() + TIMEOUT_MS / 1e3
+    while True:
+        page.evaluate(TWO_FRAMES)
+        with contextlib.suppress(PlaywrightError):  # a canvas being re-laid out: try again
+            now = canvas.screenshot()
+            if now == previous:
+                return
+            previous = now
+        assert time.monotonic() < deadline, "the 3D view did not settle"
+
+
+def wait_uplots(page: Page) -> None:
+    page.wait_for_function(UPLOTS_PAINTED)
+    page.evaluate(TWO_FRAMES)
+
+
+def wait_plotly(page: Page, text: str) -> Locator:
+    """Until a visible plotly figure shows ``text`` (its title or a legend entry); it, in view, painted."""
+    page.wait_for_function(PLOTLY_SHOWS, arg=text)
+    plot = page.locator(".js-plotly-plot >> visible=true").filter(has_text=text).last
+    plot.scroll_into_view_if_needed()
+    page.evaluate(TWO_FRAMES)
+    return plot
 
 
 def shot(page: Page, name: str) -> Path:
@@ -130,7 +228,7 @@ def timed_rudder_changes(page: Page, session: Session, angles: tuple[float, ...]
         page.evaluate(f"window.__lat.target = 'Run {n}:'")
         set_number(page, "δ step (deg, + port)", angle)
         wait_run(page, n)
-        page.wait_for_function("window.__lat.target === null", timeout=30_000)
+        page.wait_for_function("window.__lat.target === null")
         out.append(page.evaluate("window.__lat.results[window.__lat.results.length - 1]"))
         assert session.current is not None
         assert session.current.series.rudder_command_deg[-1] == pytest.approx(angle)
@@ -148,6 +246,7 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     # input event to the status text of the new run (set in the same atomic update as the plot data), so
     # Playwright's overhead is not counted.
     page.evaluate(LATENCY_PROBE)
+    set_playing(page, session, True)  # the first run may have played to its end already
     latencies = timed_rudder_changes(page, session, (15, 20, 25, 30, 25))
     print(
         f"control change -> updated plots in the browser (SwiftShader, playback running): median "
@@ -156,29 +255,33 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     )
     # the same with playback paused: the view stays at its instant and shows the new run there, and the
     # software renderer is not busy with frames (the share of the latency above that SwiftShader costs)
-    page.get_by_role("button", name="Pause").click()
-    page.wait_for_timeout(500)
+    set_playing(page, session, False)
     paused = timed_rudder_changes(page, session, (20, 25, 20, 25))
     assert not session.playback.playing and session.playback.time_s > 0.0
     print(
         f"control change -> updated plots in the browser, playback paused: median "
         f"{statistics.median(paused):.0f} ms (runs: {', '.join(f'{x:.0f}' for x in paused)} ms)"
     )
-    page.get_by_role("button", name="Play").click()
+    set_playing(page, session, True)
     n = session.runs_done
     assert session.current is not None
     r25 = session.current.series.yaw_rate_deg_s[-1]
     assert r25 < r10 < 0  # the plots' data: a faster port turn
     assert session.plots.uplots["yaw_rate"].data[1][-1] == pytest.approx(r25)
 
-    # playback: scene updates per second from the server while the run plays
+    # playback: scene updates per second from the server while the run plays (printed, not asserted),
+    # counted over up to 2 s of playing: the window ends early if the run reaches its end meanwhile
     f0, t0 = session.frames, time.perf_counter()
-    page.wait_for_timeout(2000)
+    while session.playback.playing and time.perf_counter() - t0 < 2.0:
+        time.sleep(0.05)
     rate = (session.frames - f0) / (time.perf_counter() - t0)
     print(f"playback: {rate:.1f} scene updates per second from the server")
 
-    # pin the run as the baseline, change the command: the plots carry both
+    # pin the run as the baseline, change the command: the plots carry both. The click's callback runs on
+    # the server's thread pool, so wait for the baseline before the next change could overtake it.
+    pinned = session.current_run
     page.get_by_role("button", name="Pin as baseline").click()
+    wait_until("the run pinned as the baseline", lambda: session.baseline is pinned)
     n += 1
     set_number(page, "δ step (deg, + port)", 10)
     wait_run(page, n)
@@ -190,10 +293,12 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     n += 1
     wait_run(page, n)
 
-    # the ship's pose: pause, scrub to 60 s, and the ship shows the run's heading and heel there
-    page.get_by_role("button", name="Pause").click()
+    # the ship's pose: pause (the scrubber must not move while it is typed into), scrub to 60 s, and the
+    # ship shows the run's heading and heel there
+    set_playing(page, session, False)
     set_number(page, "Time (s)", 60)
-    page.wait_for_function("document.body.innerText.includes('t = 60.0 s')", timeout=30_000)
+    wait_text(page, "t = 60.0 s")
+    wait_until("the playback at 60 s", lambda: session.playback.time_s == pytest.approx(60.0))
     run = session.current_run
     assert run is not None
     expected_pos, expected_q = pose(
@@ -208,44 +313,42 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     heading_of_bow = math.degrees(math.atan2(-bow[1], bow[0]))  # world y is west
     assert (heading_of_bow - heading_at(session, 60.0) + 180) % 360 - 180 == pytest.approx(0.0, abs=1e-6)
     assert heading_at(session, 60.0) < psi10  # 25 deg turned further to port than 10 deg by 60 s
-    page.wait_for_timeout(1500)  # the software renderer needs a moment for the moved camera
+    wait_canvas_still(page)  # the software renderer needs a while for the moved camera
     shot(page, "02_naval_step25_paused_at_60s")
 
     # the vessel through the GUI
     choose_vessel(page, "container_rpmm")
-    page.wait_for_function("document.body.innerText.includes('container_rpmm, step')", timeout=90_000)
+    wait_text(page, "container_rpmm, step")
     assert session.current is not None and session.current.vessel == "container_rpmm"
     assert session.detail is not None and session.detail.length_m == pytest.approx(230.66)
     page.get_by_text("Plots", exact=True).click()
-    page.wait_for_timeout(1500)  # let uPlot paint before the screenshot
+    wait_uplots(page)  # uPlot has painted before the screenshot
     shot(page, "03_container_plots")
     page.get_by_text("Linear model", exact=True).click()
-    page.wait_for_function("document.body.innerText.includes('Non-minimum-phase')", timeout=30_000)
+    wait_text(page, "Non-minimum-phase")
     shot(page, "04_container_linear_model")
 
     # a standard manoeuvre from its tab: the container ship's 10/10 zig-zag, then its turning circle
     page.get_by_text("Manoeuvres", exact=True).click()
     choose(page, "Manoeuvre", "Zig-zag")
-    page.wait_for_function("document.body.innerText.includes('Switch heading')", timeout=30_000)
+    wait_text(page, "Switch heading")
     page.get_by_role("button", name="Run manoeuvre").click()
-    page.wait_for_function("document.body.innerText.includes('overshoot 1')", timeout=60_000)
+    wait_text(page, "overshoot 1")
     resp = session.manoeuvre
     assert resp is not None and resp.kind == "zigzag" and resp.vessel == "container_rpmm"
     assert session.current_run is not None and session.current_run.time_s[-1] == pytest.approx(
         resp.time_s[-1]
     )
-    page.locator(".js-plotly-plot >> visible=true").last.scroll_into_view_if_needed()
-    page.wait_for_timeout(1500)
+    wait_plotly(page, "Zig-zag: heading, rudder, overshoots")
     shot(page, "07_container_zigzag_10_10")
     choose(page, "Manoeuvre", "Turning circle")
     page.get_by_role("button", name="Run manoeuvre").click()
-    page.wait_for_function("document.body.innerText.includes('tactical diameter')", timeout=60_000)
+    wait_text(page, "tactical diameter")
     assert session.manoeuvre is not None and session.manoeuvre.kind == "turning_circle"
-    page.locator(".js-plotly-plot >> visible=true").last.scroll_into_view_if_needed()
-    page.wait_for_timeout(1500)
+    wait_plotly(page, "Turning circle (execute frame)")
     shot(page, "08_container_turning_circle")
     page.get_by_role("button", name="Standard report (IMO)").click()
-    page.wait_for_function("document.body.innerText.includes('Standard manoeuvres')", timeout=90_000)
+    wait_text(page, "Standard manoeuvres")
     assert session.report is not None and len(session.report.criteria) == 6
     page.get_by_text("Standard manoeuvres", exact=False).first.scroll_into_view_if_needed()
     shot(page, "09_container_imo_report")
@@ -253,19 +356,18 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     # the sensitivity study of the naval vessel: progress while it runs, then a bar click as the what-if run
     page.get_by_role("tab", name="Run").click()
     choose_vessel(page, "naval_vessel")
-    page.wait_for_function("document.body.innerText.includes('naval_vessel, step')", timeout=90_000)
+    wait_text(page, "naval_vessel, step")
     page.get_by_text("Sensitivity", exact=True).click()
     page.get_by_role("button", name="Run study").click()
-    page.wait_for_function("document.body.innerText.includes('runs of 150 s')", timeout=120_000)
+    wait_text(page, "runs of 150 s")
     study = session.study
     assert study is not None and study.vessel == "naval_vessel" and session.study_progress[-1] == 1.0
     top = sorted((r for r in study.summary if r.test == "step"), key=lambda r: r.rank)[0]
-    page.locator(".js-plotly-plot >> visible=true").last.scroll_into_view_if_needed()
-    page.wait_for_timeout(1500)
+    wait_plotly(page, "J_roll (%)")
     shot(page, "10_naval_sensitivity")
     runs_before = session.runs_done
     page.get_by_role("button", name=re.compile(r"^\+50%")).first.click()
-    page.wait_for_function(f"document.body.innerText.includes('{top.parameter} +50%')", timeout=60_000)
+    wait_text(page, f"{top.parameter} +50%")
     assert session.runs_done > runs_before
     assert dict(session.settings.edits)[top.parameter].percent == 50.0
     page.close()
@@ -276,9 +378,10 @@ def test_two_tabs_are_independent(browser: object, dashboard: Dashboard) -> None
     page_b, b = open_tab(browser, dashboard)
     runs_b, angle_b = b.runs_done, b.settings.angle_deg
     status_b = b.status.content
+    n = a.runs_done + 1
     set_number(page_a, "δ step (deg, + port)", -20)
-    wait_run(page_a, a.runs_done + 1 if a.runs_done == 1 else a.runs_done)
-    page_a.wait_for_function("document.body.innerText.includes('step -20°')", timeout=60_000)
+    wait_run(page_a, n)
+    wait_text(page_a, "step -20°")
     assert a.settings.angle_deg == -20
     assert b.runs_done == runs_b and b.settings.angle_deg == angle_b and b.status.content == status_b
     assert page_b.locator("text=step -20°").count() == 0
