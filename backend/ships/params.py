@@ -17,7 +17,16 @@ from backend.ships.errors import ParameterError, UnknownNameError
 
 Values = Mapping[str, float]
 
-__all__ = ["ANY", "NON_NEGATIVE", "POSITIVE", "Parameter", "ParameterError", "ParameterTable", "Range"]
+__all__ = [
+    "ANY",
+    "HULL_ONLY",
+    "NON_NEGATIVE",
+    "POSITIVE",
+    "Parameter",
+    "ParameterError",
+    "ParameterTable",
+    "Range",
+]
 
 
 @dataclass(frozen=True)
@@ -48,6 +57,8 @@ class Range:
             return f"{'<' if self.hi_open else '<='} {self.hi:g}"
         return f"in {'(' if self.lo_open else '['}{self.lo:g}, {self.hi:g}{')' if self.hi_open else ']'}"
 
+
+HULL_ONLY = "used by the 3D hull, not by the dynamics"  # the usual ``Parameter.unused`` reason of B and T
 
 ANY = Range()
 POSITIVE = Range(0.0, lo_open=True)

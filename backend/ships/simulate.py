@@ -362,7 +362,10 @@ def simulate_batch(
 
 
 def warm_up() -> float:
-    """Compile the kernels of every vessel family (numba compiles on first call); returns seconds."""
+    """Compile every kernel a request can meet (numba compiles on first call): each vessel family's RK4
+    run and batch kernels, its linear twin's, and its right-hand side and force functions called on their
+    own (the dynamics endpoint, the numeric linearisation). Every command kind and manoeuvre runs in
+    these same kernels (the kind is an argument). Returns seconds."""
     import time
 
     from backend.ships.vessels import VESSELS
@@ -372,6 +375,7 @@ def warm_up() -> float:
         simulate(vessel, commands.Step(0.01), duration=1.0)
         simulate(linear_model.linear_twin(vessel), commands.Step(0.01), duration=1.0)
         simulate_batch(vessel, commands.Step(0.01), [Variant(), Variant()], duration=1.0, workers=1)
+        evaluate(vessel, {}, 0.01)
     return time.perf_counter() - t0
 
 

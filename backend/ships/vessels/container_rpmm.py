@@ -18,7 +18,16 @@ from __future__ import annotations
 import numpy as np
 
 from backend.ships import dynamics, pb_analytic, terms
-from backend.ships.params import ANY, NON_NEGATIVE, POSITIVE, Parameter, ParameterTable, Range, Values
+from backend.ships.params import (
+    ANY,
+    HULL_ONLY,
+    NON_NEGATIVE,
+    POSITIVE,
+    Parameter,
+    ParameterTable,
+    Range,
+    Values,
+)
 from backend.ships.vessels.base import (
     DELTA_DOT_MAX_RANGE,
     DELTA_MAX_RANGE,
@@ -121,9 +130,6 @@ def _p(
     return Parameter(name, symbol, value, unit, desc, source, group, admissible=admissible, unused=unused)
 
 
-_HULL_ONLY = "used by the 3D hull, not by the dynamics"
-
-
 PARTICULARS = (
     _p(
         "L_pp",
@@ -144,7 +150,7 @@ PARTICULARS = (
         "P&B Table 5",
         "particulars",
         POSITIVE,
-        _HULL_ONLY,
+        HULL_ONLY,
     ),
     _p(
         "T",
@@ -155,7 +161,7 @@ PARTICULARS = (
         "P&B Table 5",
         "particulars",
         POSITIVE,
-        _HULL_ONLY,
+        HULL_ONLY,
     ),
     _p("displacement", "∇", 46070.0, "m^3", "Displacement volume.", "P&B Table 5", "particulars", POSITIVE),
     _p(

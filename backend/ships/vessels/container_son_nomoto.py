@@ -39,7 +39,16 @@ from backend.ships import terms
 from backend.ships.dynamics import check_finite, check_mass_matrix
 from backend.ships.errors import ModelError
 from backend.ships.forces.hull import term_sum
-from backend.ships.params import ANY, NON_NEGATIVE, POSITIVE, Parameter, ParameterTable, Range, Values
+from backend.ships.params import (
+    ANY,
+    HULL_ONLY,
+    NON_NEGATIVE,
+    POSITIVE,
+    Parameter,
+    ParameterTable,
+    Range,
+    Values,
+)
 from backend.ships.vessels.base import Built, Vessel, steering_si, steering_table
 
 _DATA = "fossen-ch7-vessels.md, Son & Nomoto"
@@ -97,7 +106,6 @@ def _p(
     return Parameter(name, symbol, value, unit, desc, source, group, admissible=admissible, unused=unused)
 
 
-_HULL_ONLY = "used by the 3D hull, not by the dynamics"
 _GM_GIVEN = "the roll restoring term takes GM itself"
 
 PARTICULARS = (
@@ -118,7 +126,7 @@ PARTICULARS = (
         "Beam (used by the 3D hull, not by the dynamics).",
         "particulars",
         admissible=POSITIVE,
-        unused=_HULL_ONLY,
+        unused=HULL_ONLY,
     ),
     _p(
         "T",
@@ -128,7 +136,7 @@ PARTICULARS = (
         "Mean draught d (used by the 3D hull, not by the dynamics).",
         "particulars",
         admissible=POSITIVE,
-        unused=_HULL_ONLY,
+        unused=HULL_ONLY,
     ),
     _p(
         "T_F",

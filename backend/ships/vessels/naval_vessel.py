@@ -20,7 +20,16 @@ import math
 import numpy as np
 
 from backend.ships import dynamics, pb_analytic, terms
-from backend.ships.params import ANY, NON_NEGATIVE, POSITIVE, Parameter, ParameterTable, Range, Values
+from backend.ships.params import (
+    ANY,
+    HULL_ONLY,
+    NON_NEGATIVE,
+    POSITIVE,
+    Parameter,
+    ParameterTable,
+    Range,
+    Values,
+)
 from backend.ships.vessels.base import (
     DELTA_DOT_MAX_RANGE,
     DELTA_MAX_RANGE,
@@ -47,9 +56,6 @@ def _p(
     unused: str | None = None,
 ) -> Parameter:
     return Parameter(name, symbol, value, unit, desc, source, group, admissible=admissible, unused=unused)
-
-
-_HULL_ONLY = "used by the 3D hull, not by the dynamics"
 
 
 def _c(name: str, value: float, printed: str, group: str = "hydrodynamic", note: str = "") -> Parameter:
@@ -167,7 +173,7 @@ PARTICULARS = (
         "P&B Table 7",
         "particulars",
         POSITIVE,
-        _HULL_ONLY,
+        HULL_ONLY,
     ),
     _p(
         "T",
@@ -178,7 +184,7 @@ PARTICULARS = (
         "P&B Table 7",
         "particulars",
         POSITIVE,
-        _HULL_ONLY,
+        HULL_ONLY,
     ),
     _p("displacement", "∇", _DISP, "m^3", "Displacement volume.", "P&B Table 7", "particulars", POSITIVE),
     _p("U_nom", "U_nom", 8.0, "m/s", "Nominal speed (15.6 kn).", "P&B Table 7", "particulars", POSITIVE),
