@@ -34,3 +34,4 @@ bench: setup
 
 clean:
 	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache
+	find backend -name '*.nbi' -delete -o -name '*.nbc' -delete  # numba's cached kernels (docs/performance.md)

@@ -1,10 +1,12 @@
 """``python -m benchmarks``: compute time of the physics core on this machine.
 
-For each ship: the first run after start-up (which pays numba's compilation), the median of the 150 s
-P&B test-1 run at 0.1 s samples, and a batch of 256 parameter variants (total and per run); then the
-default sensitivity study of each ship (P&B section 8.2: every default coefficient x -50/-10/+10/+50 % x
-the step and chirp tests of 150 s, nominal runs included), median of ``--study-repeat`` runs; and the
-standard-manoeuvre report (both sides, every manoeuvre, the IMO verdicts), median of ``--report-repeat``.
+The one-shot process (a fresh interpreter: import and one P&B test-1 run, numba's cache filled; median of
+``--one-shot-repeat``, see ``benchmarks/oneshot.py``). For each ship: the first run after start-up (which
+compiles the kernels, or loads them from numba's cache), the median of the 150 s P&B test-1 run at 0.1 s
+samples, and a batch of 256 parameter variants (total and per run); then the default sensitivity study
+of each ship (P&B section 8.2: every default coefficient x -50/-10/+10/+50 % x the step and chirp tests
+of 150 s, nominal runs included), median of ``--study-repeat`` runs; and the standard-manoeuvre report
+(both sides, every manoeuvre, the IMO verdicts), median of ``--report-repeat``.
 """
 
 from __future__ import annotations
@@ -53,9 +55,13 @@ def main() -> None:
     parser.add_argument("--batch-repeat", type=int, default=7)
     parser.add_argument("--study-repeat", type=int, default=7)
     parser.add_argument("--report-repeat", type=int, default=3)
+    parser.add_argument("--one-shot-repeat", type=int, default=5)
     parser.add_argument("--json", help="also write the results to this file")
     args = parser.parse_args()
 
+    from benchmarks import oneshot
+
+    one_shot = oneshot.measure(args.one_shot_repeat)  # before this process loads anything
     t0 = time.perf_counter()
     from backend.ships import commands, simulate
     from backend.ships.vessels import VESSELS
@@ -74,6 +80,7 @@ def main() -> None:
         "import_s": round(import_s, 3),
         "first_run_after_start_s": round(first_run_s, 3),
         "warm_up_rest_s": round(warm_s, 3),
+        "one_shot_process_cached_s": one_shot["wall_median_s"],
         "ships": {},
     }
     rng = np.random.default_rng(1)

@@ -33,9 +33,10 @@ DEFAULT_ORIGINS = "http://127.0.0.1:8080,http://localhost:8080"  # the dashboard
 
 @asynccontextmanager
 async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-    # numba compiles the kernels on first use (~5 s); do it now, off the event loop. Compiling holds the
-    # interpreter, so /health says "warming" (503) until it is done: a client that waits for 200 (make run,
-    # the dashboard, the tests) never meets a request stalled behind the compiler.
+    # numba compiles the kernels on first use (~8 s; loading them from numba's filled cache takes 0.5 s,
+    # docs/performance.md); do it now, off the event loop. Compiling holds the interpreter, so /health says
+    # "warming" (503) until it is done: a client that waits for 200 (make run, the dashboard, the tests)
+    # never meets a request stalled behind the compiler.
     def warm() -> None:
         simulate.warm_up()
         app.state.warm.set()

@@ -10,9 +10,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from backend.ships.errors import CommandError as CommandError  # re-exported: its home was here
+from backend.ships.jit import compiled
 
 STEP, SINE, CHIRP, ZIGZAG, TIMESERIES = 0, 1, 2, 3, 4
 MAX_ANGLE = math.pi / 2  # +-90 deg: any command beyond is an input error, not something to clamp
@@ -157,7 +157,7 @@ def encode(command: Command) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
     raise TypeError(f"not a rudder command: {command!r}")
 
 
-@njit(cache=True, nogil=True)
+@compiled(nogil=True)
 def chirp_phase(tau: float, period_start: float, period_end: float, sweep: float) -> float:
     """2 pi integral_0^tau ds / T(s), T(s) = T0 + (T1 - T0) s / sweep for s <= sweep, T1 after."""
     slope = (period_end - period_start) / sweep
@@ -171,7 +171,7 @@ def chirp_phase(tau: float, period_start: float, period_end: float, sweep: float
     return 2.0 * math.pi * phase
 
 
-@njit(cache=True, nogil=True)
+@compiled(nogil=True)
 def command_value(
     kind: int, par: np.ndarray, ts_t: np.ndarray, ts_a: np.ndarray, t: float, zigzag_sign: float
 ) -> float:

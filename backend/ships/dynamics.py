@@ -20,13 +20,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from backend.ships import terms
 from backend.ships.errors import ModelError
 from backend.ships.forces.hull import term_sum
 from backend.ships.forces.restoring import restoring_moment
 from backend.ships.forces.rudder import add_fin_forces
+from backend.ships.jit import compiled
 
 # --- layout of P ---------------------------------------------------------------------------------------
 DELTA_MAX, DELTA_DOT_MAX, SERVO_GAIN = 0, 1, 2
@@ -212,7 +212,7 @@ def straight_running(speed: float) -> np.ndarray:
     return x
 
 
-@njit(cache=True, nogil=True)
+@compiled(nogil=True)
 def hydro_forces(
     x: np.ndarray, delta: float, P: np.ndarray, S: np.ndarray, out: np.ndarray, work: np.ndarray
 ) -> None:
@@ -277,7 +277,7 @@ def hydro_forces(
             )
 
 
-@njit(cache=True, nogil=True)
+@compiled(nogil=True)
 def pb4_rhs(
     x: np.ndarray, delta: float, P: np.ndarray, S: np.ndarray, dx: np.ndarray, work: np.ndarray
 ) -> None:

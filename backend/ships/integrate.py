@@ -1,9 +1,13 @@
 """Fixed-step RK4 integration of a vessel with its steering machine, compiled with numba.
 
-:func:`kernels` turns a vessel family's right-hand side ``rhs(x, delta, P, S, dx)`` into two compiled
-functions: ``run`` (one run) and ``run_batch`` (many parameter variants, same command). The integrated
-state is the vessel's state with the actual rudder angle appended; the steering machine (P&B section 6,
-van Amerongen) is
+:func:`kernels` gives, for a vessel family's right-hand side ``rhs(x, delta, P, S, dx, work)``, two
+compiled functions: ``run`` (one run) and ``run_batch`` (many parameter variants, same command): the
+module-level kernels :func:`run` and :func:`run_batch` with the family's number
+(:mod:`backend.ships.families`) bound as their first argument. One set of kernels serves every family; it
+is compiled once and cached on disk (``jit.py``), so a new process loads it instead of compiling.
+
+The integrated state is the vessel's state with the actual rudder angle appended; the steering machine
+(P&B section 6, van Amerongen) is
 
     delta_dot = sat_{delta_dot_max}( gain * (sat_{delta_max}(delta_c) - delta) ),
 
@@ -17,17 +21,18 @@ A run stops, with a status code, when the state becomes non-finite, the heel exc
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numba import njit
 
 from backend.ships.commands import ZIGZAG, command_value
-
-WORK_SIZE = 64  # scratch floats handed to every right-hand side: rhs(x, delta, P, S, dx, work)
+from backend.ships.families import family_of, family_rhs
+from backend.ships.jit import compiled
+from backend.ships.vessels.base import WORK_SIZE
 
 OK, NON_FINITE, CAPSIZE, SPEED_COLLAPSE = 0, 1, 2, 3
 STATUS_TEXT = {
@@ -56,148 +61,157 @@ class Kernels:
     run_batch: Callable[..., Any]
 
 
-_CACHE: dict[Callable[..., Any], Kernels] = {}
-
-
 def kernels(rhs: Callable[..., Any]) -> Kernels:
-    """Compiled ``run`` and ``run_batch`` for ``rhs`` (built and compiled once per process and rhs)."""
-    if rhs not in _CACHE:
-        _CACHE[rhs] = _build(rhs)
-    return _CACHE[rhs]
+    """``run`` and ``run_batch`` for ``rhs``, a right-hand side of :data:`backend.ships.families.FAMILIES`
+    (``ValueError`` otherwise): the kernels with its family number bound."""
+    family = family_of(rhs)
+    return Kernels(run=functools.partial(run, family), run_batch=functools.partial(run_batch, family))
 
 
-def _build(rhs: Callable[..., Any]) -> Kernels:
-    @njit(nogil=True)
-    def deriv(
-        z: np.ndarray, dc: float, P: np.ndarray, S: np.ndarray, nx: int, dz: np.ndarray, work: np.ndarray
-    ) -> None:
-        rhs(z[:nx], z[nx], P, S, dz[:nx], work)
-        target = min(max(dc, -P[0]), P[0])
-        rate = P[2] * (target - z[nx])
-        dz[nx] = min(max(rate, -P[1]), P[1])
+@compiled(nogil=True, inline="always")  # into run, with family_rhs: see families.family_rhs
+def deriv(
+    family: int,
+    z: np.ndarray,
+    dc: float,
+    P: np.ndarray,
+    S: np.ndarray,
+    nx: int,
+    dz: np.ndarray,
+    work: np.ndarray,
+) -> None:
+    """d/dt of the integrated state ``z`` (the vessel's state, then the rudder angle) for the command
+    ``dc``: the family's right-hand side and the steering machine."""
+    family_rhs(family, z[:nx], z[nx], P, S, dz[:nx], work)
+    target = min(max(dc, -P[0]), P[0])
+    rate = P[2] * (target - z[nx])
+    dz[nx] = min(max(rate, -P[1]), P[1])
 
-    @njit(nogil=True)
-    def run(
-        z0: np.ndarray,
-        P: np.ndarray,
-        S: np.ndarray,
-        kind: int,
-        cpar: np.ndarray,
-        ts_t: np.ndarray,
-        ts_a: np.ndarray,
-        dt_out: float,
-        n_sub: int,
-        j0: int,
-        j1: int,
-        lim: np.ndarray,
-        out: np.ndarray,
-        cstate: np.ndarray,
-    ) -> tuple[int, int, float]:
-        """Integrate samples ``j0 .. j1 - 1``; write ``out[j] = [z..., delta_c]``; return (n_valid, status,
-        t_stop). ``j0 = 0`` starts from ``z0``; a later ``j0`` resumes from ``out[j0 - 1]`` and the zig-zag
-        state ``cstate = [sign, reference heading, started]`` left by the previous call, so a run split
-        into chunks gives the same numbers as one call."""
-        nz = z0.shape[0]
-        nx = nz - 1
-        i_u, i_v, i_phi, i_psi = int(lim[0]), int(lim[1]), int(lim[2]), int(lim[3])
-        heel_limit, speed_limit = lim[4], lim[5]
-        h = dt_out / n_sub
-        k1 = np.empty(nz)
-        k2 = np.empty(nz)
-        k3 = np.empty(nz)
-        k4 = np.empty(nz)
-        tmp = np.empty(nz)
-        work = np.empty(WORK_SIZE)
-        zz_start = cpar[3] if kind == ZIGZAG else 0.0
-        if j0 == 0:
-            z = z0.copy()
-            cstate[0] = cpar[2] if kind == ZIGZAG else 0.0
-            cstate[1] = 0.0
-            cstate[2] = 0.0
-            out[0, :nz] = z
-            if kind == ZIGZAG and zz_start <= 0.0:
-                cstate[1] = z[i_psi]
-                cstate[2] = 1.0
-            out[0, nz] = command_value(kind, cpar, ts_t, ts_a, 0.0, cstate[0])
-            j0 = 1
-        else:
-            z = out[j0 - 1, :nz].copy()
-        zz_sign, zz_ref, zz_started = cstate[0], cstate[1], cstate[2] > 0.0
-        for j in range(j0, j1):
-            for s in range(n_sub):
-                step = (j - 1) * n_sub + s
-                t = step * h
-                if kind == ZIGZAG and t >= zz_start:
-                    if not zz_started:
-                        zz_ref = z[i_psi]
-                        zz_started = True
-                    dpsi = z[i_psi] - zz_ref
-                    if zz_sign > 0.0 and dpsi <= -cpar[1]:
-                        zz_sign = -1.0
-                    elif zz_sign < 0.0 and dpsi >= cpar[1]:
-                        zz_sign = 1.0
-                dc1 = command_value(kind, cpar, ts_t, ts_a, t, zz_sign)
-                dc2 = command_value(kind, cpar, ts_t, ts_a, t + 0.5 * h, zz_sign)
-                dc4 = command_value(kind, cpar, ts_t, ts_a, t + h, zz_sign)
-                deriv(z, dc1, P, S, nx, k1, work)
-                for i in range(nz):
-                    tmp[i] = z[i] + 0.5 * h * k1[i]
-                deriv(tmp, dc2, P, S, nx, k2, work)
-                for i in range(nz):
-                    tmp[i] = z[i] + 0.5 * h * k2[i]
-                deriv(tmp, dc2, P, S, nx, k3, work)
-                for i in range(nz):
-                    tmp[i] = z[i] + h * k3[i]
-                deriv(tmp, dc4, P, S, nx, k4, work)
-                for i in range(nz):
-                    z[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-                t_next = (step + 1) * h
-                for i in range(nz):
-                    if not math.isfinite(z[i]):
-                        return j, 1, t_next
-                if i_phi >= 0 and abs(z[i_phi]) > heel_limit:
-                    return j, 2, t_next
-                if i_u >= 0:
-                    speed = z[i_u] * z[i_u]
-                    if i_v >= 0:
-                        speed += z[i_v] * z[i_v]
-                    if math.sqrt(speed) < speed_limit:
-                        return j, 3, t_next
-            out[j, :nz] = z
-            out[j, nz] = command_value(kind, cpar, ts_t, ts_a, j * dt_out, zz_sign)
-        cstate[0] = zz_sign
-        cstate[1] = zz_ref
-        cstate[2] = 1.0 if zz_started else 0.0
-        return j1, 0, (j1 - 1) * dt_out
 
-    @njit(nogil=True)
-    def run_batch(
-        Z0: np.ndarray,
-        PB: np.ndarray,
-        S: np.ndarray,
-        kind: int,
-        cpar: np.ndarray,
-        ts_t: np.ndarray,
-        ts_a: np.ndarray,
-        dt_out: float,
-        n_sub: int,
-        j0: int,
-        j1: int,
-        lim: np.ndarray,
-        OUT: np.ndarray,
-        CSTATE: np.ndarray,
-        info: np.ndarray,
-    ) -> None:
-        """``run`` of samples ``j0 .. j1 - 1`` for each row of ``Z0``/``PB`` that has not stopped yet
-        (``info[b, 1]`` = 0); ``info[b] = [n_valid, status, t_stop]``."""
-        for b in range(PB.shape[0]):
-            if j0 > 0 and info[b, 1] != 0.0:
-                continue
-            n_valid, status, t_stop = run(
-                Z0[b], PB[b], S, kind, cpar, ts_t, ts_a, dt_out, n_sub, j0, j1, lim, OUT[b], CSTATE[b]
-            )
-            info[b, 0] = n_valid
-            info[b, 1] = status
-            info[b, 2] = t_stop
+@compiled(nogil=True)
+def run(
+    family: int,
+    z0: np.ndarray,
+    P: np.ndarray,
+    S: np.ndarray,
+    kind: int,
+    cpar: np.ndarray,
+    ts_t: np.ndarray,
+    ts_a: np.ndarray,
+    dt_out: float,
+    n_sub: int,
+    j0: int,
+    j1: int,
+    lim: np.ndarray,
+    out: np.ndarray,
+    cstate: np.ndarray,
+) -> tuple[int, int, float]:
+    """Integrate samples ``j0 .. j1 - 1``; write ``out[j] = [z..., delta_c]``; return (n_valid, status,
+    t_stop). ``j0 = 0`` starts from ``z0``; a later ``j0`` resumes from ``out[j0 - 1]`` and the zig-zag
+    state ``cstate = [sign, reference heading, started]`` left by the previous call, so a run split
+    into chunks gives the same numbers as one call."""
+    nz = z0.shape[0]
+    nx = nz - 1
+    i_u, i_v, i_phi, i_psi = int(lim[0]), int(lim[1]), int(lim[2]), int(lim[3])
+    heel_limit, speed_limit = lim[4], lim[5]
+    h = dt_out / n_sub
+    k1 = np.empty(nz)
+    k2 = np.empty(nz)
+    k3 = np.empty(nz)
+    k4 = np.empty(nz)
+    tmp = np.empty(nz)
+    work = np.empty(WORK_SIZE)
+    zz_start = cpar[3] if kind == ZIGZAG else 0.0
+    if j0 == 0:
+        z = z0.copy()
+        cstate[0] = cpar[2] if kind == ZIGZAG else 0.0
+        cstate[1] = 0.0
+        cstate[2] = 0.0
+        for i in range(nz):  # element loops, not out[0, :nz] = z: numba's array-to-slice assignment
+            out[0, i] = z[i]  # compiles a formatted shape-mismatch error, 2 s of the first-ever compile
+        if kind == ZIGZAG and zz_start <= 0.0:
+            cstate[1] = z[i_psi]
+            cstate[2] = 1.0
+        out[0, nz] = command_value(kind, cpar, ts_t, ts_a, 0.0, cstate[0])
+        j0 = 1
+    else:
+        z = out[j0 - 1, :nz].copy()
+    zz_sign, zz_ref, zz_started = cstate[0], cstate[1], cstate[2] > 0.0
+    for j in range(j0, j1):
+        for s in range(n_sub):
+            step = (j - 1) * n_sub + s
+            t = step * h
+            if kind == ZIGZAG and t >= zz_start:
+                if not zz_started:
+                    zz_ref = z[i_psi]
+                    zz_started = True
+                dpsi = z[i_psi] - zz_ref
+                if zz_sign > 0.0 and dpsi <= -cpar[1]:
+                    zz_sign = -1.0
+                elif zz_sign < 0.0 and dpsi >= cpar[1]:
+                    zz_sign = 1.0
+            dc1 = command_value(kind, cpar, ts_t, ts_a, t, zz_sign)
+            dc2 = command_value(kind, cpar, ts_t, ts_a, t + 0.5 * h, zz_sign)
+            dc4 = command_value(kind, cpar, ts_t, ts_a, t + h, zz_sign)
+            deriv(family, z, dc1, P, S, nx, k1, work)
+            for i in range(nz):
+                tmp[i] = z[i] + 0.5 * h * k1[i]
+            deriv(family, tmp, dc2, P, S, nx, k2, work)
+            for i in range(nz):
+                tmp[i] = z[i] + 0.5 * h * k2[i]
+            deriv(family, tmp, dc2, P, S, nx, k3, work)
+            for i in range(nz):
+                tmp[i] = z[i] + h * k3[i]
+            deriv(family, tmp, dc4, P, S, nx, k4, work)
+            for i in range(nz):
+                z[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            t_next = (step + 1) * h
+            for i in range(nz):
+                if not math.isfinite(z[i]):
+                    return j, 1, t_next
+            if i_phi >= 0 and abs(z[i_phi]) > heel_limit:
+                return j, 2, t_next
+            if i_u >= 0:
+                speed = z[i_u] * z[i_u]
+                if i_v >= 0:
+                    speed += z[i_v] * z[i_v]
+                if math.sqrt(speed) < speed_limit:
+                    return j, 3, t_next
+        for i in range(nz):
+            out[j, i] = z[i]
+        out[j, nz] = command_value(kind, cpar, ts_t, ts_a, j * dt_out, zz_sign)
+    cstate[0] = zz_sign
+    cstate[1] = zz_ref
+    cstate[2] = 1.0 if zz_started else 0.0
+    return j1, 0, (j1 - 1) * dt_out
 
-    return Kernels(run=run, run_batch=run_batch)
+
+@compiled(nogil=True)
+def run_batch(
+    family: int,
+    Z0: np.ndarray,
+    PB: np.ndarray,
+    S: np.ndarray,
+    kind: int,
+    cpar: np.ndarray,
+    ts_t: np.ndarray,
+    ts_a: np.ndarray,
+    dt_out: float,
+    n_sub: int,
+    j0: int,
+    j1: int,
+    lim: np.ndarray,
+    OUT: np.ndarray,
+    CSTATE: np.ndarray,
+    info: np.ndarray,
+) -> None:
+    """``run`` of samples ``j0 .. j1 - 1`` for each row of ``Z0``/``PB`` that has not stopped yet
+    (``info[b, 1]`` = 0); ``info[b] = [n_valid, status, t_stop]``."""
+    for b in range(PB.shape[0]):
+        if j0 > 0 and info[b, 1] != 0.0:
+            continue
+        n_valid, status, t_stop = run(
+            family, Z0[b], PB[b], S, kind, cpar, ts_t, ts_a, dt_out, n_sub, j0, j1, lim, OUT[b], CSTATE[b]
+        )
+        info[b, 0] = n_valid
+        info[b, 1] = status
+        info[b, 2] = t_stop

@@ -16,9 +16,9 @@ import math
 import threading
 
 import numpy as np
-from numba import njit
 
 from backend.ships.errors import InputError, ModelError
+from backend.ships.jit import compiled
 from backend.ships.linearize import LinearModel, available_methods, has_method, linearize, method_function
 from backend.ships.params import Values
 from backend.ships.vessels.base import Built, Vessel
@@ -49,7 +49,7 @@ def pack_linear(model: LinearModel, steering: tuple[float, float, float], vessel
     return P
 
 
-@njit(cache=True, nogil=True)
+@compiled(nogil=True)
 def linear_rhs(
     x: np.ndarray, delta: float, P: np.ndarray, S: np.ndarray, dx: np.ndarray, work: np.ndarray
 ) -> None:

@@ -24,10 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from backend.ships import integrate
 from backend.ships.errors import InputError
 from backend.ships.params import Values
-from backend.ships.vessels.base import LATERAL, Vessel
+from backend.ships.vessels.base import LATERAL, WORK_SIZE, Vessel
 
 __all__ = [
     "LATERAL",
@@ -70,7 +69,7 @@ def numeric(vessel: Vessel, values: Values, speed: float) -> LinearModel:
     idx = [vessel.state_names.index(n) for n in states]
     length = values["L_pp"]
     natural = {"v": speed, "p": speed / length, "r": speed / length}
-    work = np.zeros(integrate.WORK_SIZE)
+    work = np.zeros(WORK_SIZE)
 
     def f(x: np.ndarray, delta: float) -> np.ndarray:
         dx = np.zeros(x.size)

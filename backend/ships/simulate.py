@@ -19,7 +19,7 @@ from backend.ships import commands, integrate, linear_model, work
 from backend.ships.errors import InputError
 from backend.ships.params import Values
 from backend.ships.vessels import get_vessel
-from backend.ships.vessels.base import Built, Vessel
+from backend.ships.vessels.base import WORK_SIZE, Built, Vessel
 
 MAX_STEP = 0.1  # s; RK4 step bound. Halving it changes the P&B tests by < 3e-5 of peak (docs/model.md)
 SERVO_STEPS = 2.0  # the step is also at most T_delta / 2, so a fast user-set servo stays stable
@@ -362,10 +362,12 @@ def simulate_batch(
 
 
 def warm_up() -> float:
-    """Compile every kernel a request can meet (numba compiles on first call): each vessel family's RK4
-    run and batch kernels, its linear twin's, and its right-hand side and force functions called on their
-    own (the dynamics endpoint, the numeric linearisation). Every command kind and manoeuvre runs in
-    these same kernels (the kind is an argument). Returns seconds."""
+    """Compile, or load from numba's on-disk cache (``jit.py``), every kernel a request can meet (numba
+    compiles on first call): the RK4 run and batch kernels (one set for every vessel family and linear
+    twin, the family is an argument), and each vessel's right-hand side and force functions called on
+    their own (the dynamics endpoint, the numeric linearisation). Every command kind and manoeuvre runs
+    in these same kernels (the kind is an argument). Returns seconds: about 8 s with an empty cache,
+    0.5 s with a filled one (docs/performance.md)."""
     import time
 
     from backend.ships.vessels import VESSELS
@@ -413,7 +415,7 @@ def evaluate(
         raise InputError("the rudder angle must be finite", "delta")
     x = np.array([float(state.get(n, x0)) for n, x0 in zip(v.state_names, built.x0, strict=True)])
     dx = np.zeros_like(x)
-    work = np.zeros(integrate.WORK_SIZE)
+    work = np.zeros(WORK_SIZE)
     v.rhs(x, delta, built.P, built.S, dx, work)
     forces = None
     if v.forces is not None:

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from backend.ships.jit import compiled
 
 
-@njit(cache=True, nogil=True)
+@compiled(nogil=True)
 def term_sum(factors: np.ndarray, monomials: np.ndarray, coef: np.ndarray, out: np.ndarray) -> None:
     """Add sum_k coef[k, j] * prod(factors[monomials[k]]) to ``out[j]`` for j = X, Y, K, N.
 

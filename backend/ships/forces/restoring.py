@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from backend.ships.jit import compiled
 
 
-@njit(cache=True, nogil=True)
+@compiled(nogil=True)
 def restoring_moment(phi: float, rho_g_disp: float, gm: float, bm: float) -> float:
     """Restoring roll moment (N m) at heel ``phi`` (rad): -rho g nabla (GM + BM tan^2(phi) / 2) sin(phi).
 

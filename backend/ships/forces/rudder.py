@@ -5,10 +5,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from backend.ships.jit import compiled
 
 
-@njit(cache=True, nogil=True)
+@compiled(nogil=True)
 def fin_force(delta_attack: float, f_max: float, delta_stall: float) -> float:
     """Normal force magnitude of eq. (30): f_max sin(pi/2 a/a_stall) below stall, f_max sign(a) beyond.
 
@@ -19,7 +20,7 @@ def fin_force(delta_attack: float, f_max: float, delta_stall: float) -> float:
     return f_max if delta_attack > 0.0 else -f_max
 
 
-@njit(cache=True, nogil=True)
+@compiled(nogil=True)
 def add_fin_forces(
     u: float,
     v: float,

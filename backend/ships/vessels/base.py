@@ -18,6 +18,9 @@ DELTA_MAX_RANGE = Range(0.0, 90.0, lo_open=True)
 DELTA_DOT_MAX_RANGE = POSITIVE
 T_DELTA_RANGE = Range(0.01)
 
+# Scratch floats handed to every right-hand side: rhs(x, delta, P, S, dx, work) may use work[:WORK_SIZE].
+WORK_SIZE = 64
+
 # The lateral (sway-roll-yaw) states in the order the linearisation uses; a vessel has the ones it has.
 LATERAL = ("v", "p", "r", "phi", "psi")
 
@@ -31,13 +34,22 @@ class Built:
     S: np.ndarray
     x0: np.ndarray
 
+    def __post_init__(self) -> None:
+        # S is read-only, as the term tables are (terms.term_table): numba types a read-only array apart
+        # from a writable one, so mixed flags would compile, and cache, every kernel twice
+        if self.S.flags.writeable:
+            S = self.S.view()
+            S.flags.writeable = False
+            object.__setattr__(self, "S", S)
+
 
 @dataclass(frozen=True)
 class Vessel:
     """A ship model.
 
     ``build(values, approach_speed)`` turns resolved parameter values (units of the table) into a
-    :class:`Built`; ``rhs`` is the family's compiled right-hand side ``rhs(x, delta, P, S, dx)``;
+    :class:`Built`; ``rhs`` is the family's compiled right-hand side ``rhs(x, delta, P, S, dx, work)``, one of
+    :data:`backend.ships.families.FAMILIES`;
     ``channels`` maps the standard series names (``u v p r phi psi north east``, and ``n`` for a shaft
     speed) to state indices; a channel a vessel does not have (roll for a 3-DOF model) is simply absent.
 

@@ -33,12 +33,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from backend.ships import terms
 from backend.ships.dynamics import check_finite, check_mass_matrix
 from backend.ships.errors import ModelError
 from backend.ships.forces.hull import term_sum
+from backend.ships.jit import compiled
 from backend.ships.params import (
     ANY,
     HULL_ONLY,
@@ -458,7 +458,7 @@ def build(values: Values, approach_speed: float) -> Built:
     return Built(P=P, S=_STRUCTURE, x0=x0)
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@compiled(nogil=True, error_model="numpy")
 def rhs(x: np.ndarray, delta: float, P: np.ndarray, S: np.ndarray, dx: np.ndarray, work: np.ndarray) -> None:
     """dx/dt of eqs. (7.154)-(7.161) in the data file's prime form; a zero speed or shaft speed gives
     non-finite derivatives (the integrator reports the run as diverged)."""

@@ -24,11 +24,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from backend.ships import terms
 from backend.ships.dynamics import check_finite, check_mass_matrix
 from backend.ships.forces.hull import term_sum
+from backend.ships.jit import compiled
 from backend.ships.params import ANY, POSITIVE, Parameter, ParameterTable, Range, Values
 from backend.ships.vessels.base import Built, Vessel, steering_si, steering_table
 
@@ -196,7 +196,7 @@ def build(values: Values, approach_speed: float) -> Built:
     return Built(P=P, S=_TABLE.factors, x0=x0)
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@compiled(nogil=True, error_model="numpy")
 def rhs(x: np.ndarray, delta: float, P: np.ndarray, S: np.ndarray, dx: np.ndarray, work: np.ndarray) -> None:
     """dx/dt of the Mariner model (data file form of Fossen (7.26)-(7.30))."""
     u, v, r, psi = x[0], x[1], x[2], x[3]

@@ -30,10 +30,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from backend.ships.dynamics import check_finite
 from backend.ships.errors import ModelError, ParameterError
+from backend.ships.jit import compiled
 from backend.ships.params import ANY, POSITIVE, Parameter, ParameterTable, Range, Values
 from backend.ships.vessels.base import Built, Vessel, steering_si, steering_table
 
@@ -209,7 +209,7 @@ def build(values: Values, approach_speed: float) -> Built:
     return Built(P=P, S=np.zeros((0, 4), np.int64), x0=x0)
 
 
-@njit(cache=True, nogil=True)
+@compiled(nogil=True)
 def rhs(x: np.ndarray, delta: float, P: np.ndarray, S: np.ndarray, dx: np.ndarray, work: np.ndarray) -> None:
     """Norrbin (7.53) or Bech (7.55) in the states [r, q, psi, north, east]."""
     r, q, psi = x[0], x[1], x[2]
