@@ -6,7 +6,9 @@ compiles the kernels, or loads them from numba's cache), the median of the 150 s
 samples, and a batch of 256 parameter variants (total and per run); then the default sensitivity study
 of each ship (P&B section 8.2: every default coefficient x -50/-10/+10/+50 % x the step and chirp tests
 of 150 s, nominal runs included), median of ``--study-repeat`` runs; and the standard-manoeuvre report
-(both sides, every manoeuvre, the IMO verdicts), median of ``--report-repeat``.
+(both sides, every manoeuvre, the IMO verdicts), median of ``--report-repeat``. And P&B test 1 beside
+MSS's navalvessel.m under GNU Octave, warm and one-shot (``benchmarks/mss.py``; skipped with a message
+where Octave or an MSS checkout is missing: ``--octave``, ``--mss``).
 """
 
 from __future__ import annotations
@@ -56,10 +58,12 @@ def main() -> None:
     parser.add_argument("--study-repeat", type=int, default=7)
     parser.add_argument("--report-repeat", type=int, default=3)
     parser.add_argument("--one-shot-repeat", type=int, default=5)
+    parser.add_argument("--octave", help="GNU Octave for the MSS comparison (default: on the PATH)")
+    parser.add_argument("--mss", help="an MSS checkout for the comparison (default: $MSS_DIR)")
     parser.add_argument("--json", help="also write the results to this file")
     args = parser.parse_args()
 
-    from benchmarks import oneshot
+    from benchmarks import mss, oneshot
 
     one_shot = oneshot.measure(args.one_shot_repeat)  # before this process loads anything
     t0 = time.perf_counter()
@@ -72,6 +76,7 @@ def main() -> None:
     first_run_s = time.perf_counter() - first
     import_s = first - t0
     warm_s = simulate.warm_up()
+    against_mss = mss.measure(args.octave, args.mss)  # after the import and first run were timed
 
     results: dict[str, object] = {
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, {_cpu_model()}",
@@ -81,6 +86,7 @@ def main() -> None:
         "first_run_after_start_s": round(first_run_s, 3),
         "warm_up_rest_s": round(warm_s, 3),
         "one_shot_process_cached_s": one_shot["wall_median_s"],
+        "against_mss_under_octave": against_mss,
         "ships": {},
     }
     rng = np.random.default_rng(1)

@@ -24,8 +24,8 @@ import numpy as np
 from backend.ships import terms
 from backend.ships.errors import ModelError
 from backend.ships.forces.hull import term_sum
-from backend.ships.forces.restoring import restoring_moment
-from backend.ships.forces.rudder import add_fin_forces
+from backend.ships.forces.restoring import restoring_moment_sc
+from backend.ships.forces.rudder import add_fin_forces, fin_normal_force
 from backend.ships.jit import compiled
 
 # --- layout of P ---------------------------------------------------------------------------------------
@@ -220,6 +220,20 @@ def hydro_forces(
     thrust; without the rigid-body Coriolis terms. Writes ``out[0:4]``; ``work`` is scratch space of
     at least ``WORK_SIZE`` floats (no allocation in the hot loop).
     """
+    _forces(x, delta, math.sin(x[4]), math.cos(x[4]), P, S, out, work)
+
+
+@compiled(nogil=True, inline="always")  # into hydro_forces and pb4_rhs, which share the heel's sin and cos
+def _forces(
+    x: np.ndarray,
+    delta: float,
+    sin_phi: float,
+    cos_phi: float,
+    P: np.ndarray,
+    S: np.ndarray,
+    out: np.ndarray,
+    work: np.ndarray,
+) -> None:
     u, v, p, r, phi = x[0], x[1], x[2], x[3], x[4]
     speed = math.sqrt(u * u + v * v)
     f = work[: terms.N_FACTORS]
@@ -252,29 +266,26 @@ def hydro_forces(
     term_sum(f, S, P[COEF0:], acc)
     out[0] = acc[0] * q_force + P[THRUST]
     out[1] = acc[1] * q_force
-    out[2] = acc[2] * q_moment + restoring_moment(phi, P[RHO_G_DISP], P[GM], P[BM])
+    out[2] = acc[2] * q_moment + restoring_moment_sc(sin_phi, cos_phi, P[RHO_G_DISP], P[GM], P[BM])
     out[3] = acc[3] * q_moment
     n_fins = int(P[N_FINS])
     if n_fins > 0:
         speed2 = speed * speed
         sin_d = math.sin(delta)
         cos_d = math.cos(delta)
+        force = 0.0
         for i in range(n_fins):
             base = FIN0 + FIN_STRIDE * i
-            add_fin_forces(
-                u,
-                v,
-                r,
-                delta,
-                sin_d,
-                cos_d,
-                P[base : base + 3],
-                P[base + 3],
-                P[base + 4],
-                P[base + 5] * speed2,
-                P[base + 6],
-                out,
-            )
+            f_max = P[base + 5] * speed2
+            # a fin at the same longitudinal position with the same lift and stall as the one before it
+            # (the naval vessel's twin rudders) meets the same flow and makes the same normal force
+            if i == 0 or not (
+                P[base] == P[base - FIN_STRIDE]
+                and P[base + 5] == P[base + 5 - FIN_STRIDE]
+                and P[base + 6] == P[base + 6 - FIN_STRIDE]
+            ):
+                force = fin_normal_force(u, v, r, delta, P[base], f_max, P[base + 6])
+            add_fin_forces(force, sin_d, cos_d, P[base : base + 3], P[base + 3], P[base + 4], out)
 
 
 @compiled(nogil=True)
@@ -285,7 +296,9 @@ def pb4_rhs(
     ``work`` is scratch space of at least ``WORK_SIZE`` floats."""
     u, v, p, r, phi, psi = x[0], x[1], x[2], x[3], x[4], x[5]
     tau = work[WORK_SIZE - 4 :]
-    hydro_forces(x, delta, P, S, tau, work)
+    sphi = math.sin(phi)
+    cphi = math.cos(phi)
+    _forces(x, delta, sphi, cphi, P, S, tau, work)
     m, xg, zg = P[MASS], P[X_G], P[Z_G]
     # rigid-body Coriolis and centripetal terms, right-hand side of eq. (11)
     tau[0] += m * (v * r + xg * r * r - zg * p * r)
@@ -297,8 +310,9 @@ def pb4_rhs(
         for j in range(4):
             acc += P[HINV + 4 * i + j] * tau[j]
         dx[i] = acc
-    cphi = math.cos(phi)
+    spsi = math.sin(psi)
+    cpsi = math.cos(psi)
     dx[4] = p
     dx[5] = r * cphi
-    dx[6] = u * math.cos(psi) - v * math.sin(psi) * cphi
-    dx[7] = u * math.sin(psi) + v * math.cos(psi) * cphi
+    dx[6] = u * cpsi - v * spsi * cphi
+    dx[7] = u * spsi + v * cpsi * cphi

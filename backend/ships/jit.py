@@ -16,6 +16,8 @@ with it the package stamp. See docs/performance.md.
 
 from __future__ import annotations
 
+import atexit
+import gc
 import hashlib
 import logging
 from collections.abc import Callable
@@ -63,12 +65,19 @@ except (ImportError, AttributeError):  # pragma: no cover - depends on the numba
 
 _warned = False
 
+# The interpreter's last garbage collection walks every object numba and llvmlite made (a quarter of a
+# second, a third of a one-shot process's wall time: docs/performance.md). Frozen objects are left to the
+# operating system; only the finalisers of objects in reference cycles at exit are skipped by that, and the
+# modules' own teardown (which closes files and flushes streams) runs as before.
+atexit.register(gc.freeze)
+
 
 def compiled(**options: Any) -> Callable[[F], F]:
     """``numba.njit(**options)`` cached on disk as the module says (no ``cache`` option: always)."""
 
     def wrap(fn: F) -> F:
         global _warned
+        options.setdefault("error_model", "numpy")
         try:
             if not STAMPED:
                 return numba.njit(cache=True, **options)(fn)  # type: ignore[no-any-return]

@@ -15,3 +15,11 @@ def restoring_moment(phi: float, rho_g_disp: float, gm: float, bm: float) -> flo
     """
     t = math.tan(phi)
     return -rho_g_disp * (gm + 0.5 * bm * t * t) * math.sin(phi)
+
+
+@compiled(nogil=True, inline="always")
+def restoring_moment_sc(sin_phi: float, cos_phi: float, rho_g_disp: float, gm: float, bm: float) -> float:
+    """:func:`restoring_moment` from the heel's sine and cosine (tan = sin / cos), which the equations of
+    motion compute anyway: one transcendental call fewer per evaluation; equal to round-off."""
+    t = sin_phi / cos_phi
+    return -rho_g_disp * (gm + 0.5 * bm * t * t) * sin_phi

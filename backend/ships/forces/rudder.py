@@ -20,35 +20,37 @@ def fin_force(delta_attack: float, f_max: float, delta_stall: float) -> float:
     return f_max if delta_attack > 0.0 else -f_max
 
 
-@compiled(nogil=True)
+@compiled(nogil=True, inline="always")
+def fin_normal_force(
+    u: float, v: float, r: float, delta: float, lever_x: float, f_max: float, delta_stall: float
+) -> float:
+    """Normal force (N) of a fin at ``lever_x`` (m, CP - CG) and angle ``delta`` (rad): the flow angle of
+    eq. (31) (atan2 keeps the sign for u > 0 and is finite at u = 0) and eq. (30) at the attack angle.
+    ``f_max`` is 1/2 rho C_L A_r V_av^2 (N), ``delta_stall`` the stall angle (rad)."""
+    flow = math.atan2(v + lever_x * r, u)
+    return fin_force(delta - flow, f_max, delta_stall)
+
+
+@compiled(nogil=True, inline="always")
 def add_fin_forces(
-    u: float,
-    v: float,
-    r: float,
-    delta: float,
+    force: float,
     sin_delta: float,
     cos_delta: float,
     lever: np.ndarray,
     cos_tilt: float,
     sin_tilt: float,
-    f_max: float,
-    delta_stall: float,
     out: np.ndarray,
 ) -> None:
-    """Add one fin's X, Y, K, N (SI) to ``out``.
+    """Add the X, Y, K, N (SI) of a fin's normal force ``force`` (N, :func:`fin_normal_force`) to ``out``.
 
     Parameters
     ----------
-    u, v, r : surge (m/s), sway (m/s), yaw rate (rad/s).
-    delta : fin angle (rad), delta > 0 gives Y > 0 (port turn for a rudder behind the CG); sin_delta and
-        cos_delta are its sine and cosine (computed once for all fins).
-    lever : (3,) CP - CG (m), body axes: the flow angle (31) and the moments (40) use it.
+    force : the normal force (N); delta > 0 gives Y > 0 (port turn for a rudder behind the CG).
+    sin_delta, cos_delta : of the fin angle (computed once for all fins).
+    lever : (3,) CP - CG (m), body axes: the moments (40) use it.
     cos_tilt, sin_tilt : of the tilt angle theta_tilt about lambda = [1, 0, 0], eq. (38) as printed
         (-sin theta S(lambda)).
-    f_max : 1/2 rho C_L A_r V_av^2 (N); delta_stall : stall angle (rad).
     """
-    flow = math.atan2(v + lever[0] * r, u)  # eq. (31); atan2 keeps the sign for u > 0 and is finite at u=0
-    force = fin_force(delta - flow, f_max, delta_stall)
     xf = -force * sin_delta  # eq. (36)
     yf = force * cos_delta
     # eq. (37)-(39) with lambda = e_x: Rot = [[1, 0, 0], [0, c, s], [0, -s, c]]
