@@ -1,7 +1,8 @@
 """``python -m benchmarks.http``: the REST service's speed on loopback (starts its own uvicorn).
 
-Median round trip of the 150 s P&B test-1 simulation, throughput with 8 concurrent clients, and a bounded
-load run (50 concurrent clients for 30 s by default): errors, p50 and p99.
+Round trip of the 150 s P&B test-1 simulation at one client (median, p90, p99, max of ``--single``
+sequential requests on one connection), throughput with 8 concurrent clients, and a bounded load run (50
+concurrent clients for 30 s by default): errors, p50 and p99.
 """
 
 from __future__ import annotations
@@ -61,6 +62,7 @@ def _clients(url: str, n: int, seconds: float) -> tuple[list[float], int]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--single", type=int, default=1000, help="requests of the single client")
     parser.add_argument("--load-seconds", type=float, default=30.0)
     parser.add_argument("--load-clients", type=int, default=50)
     args = parser.parse_args()
@@ -82,7 +84,7 @@ def main() -> None:
             for _ in range(5):
                 c.post(f"{url}/api/v1/simulations", json=BODY)
             rtt = []
-            for _ in range(100):
+            for _ in range(args.single):
                 t0 = time.perf_counter()
                 c.post(f"{url}/api/v1/simulations", json=BODY).raise_for_status()
                 rtt.append(time.perf_counter() - t0)
@@ -91,7 +93,11 @@ def main() -> None:
         print(
             json.dumps(
                 {
+                    "single_client_requests": len(rtt),
                     "single_round_trip_median_ms": round(1e3 * statistics.median(rtt), 2),
+                    "single_round_trip_p90_ms": round(1e3 * _percentile(rtt, 0.9), 2),
+                    "single_round_trip_p99_ms": round(1e3 * _percentile(rtt, 0.99), 2),
+                    "single_round_trip_max_ms": round(1e3 * max(rtt), 2),
                     "clients8_requests_per_s": round(len(lat8) / 10.0, 1),
                     "clients8_errors": err8,
                     f"load_{args.load_clients}_clients_{args.load_seconds:g}s": {

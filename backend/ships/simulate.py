@@ -9,6 +9,8 @@ from __future__ import annotations
 import itertools
 import math
 import os
+import threading
+from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -120,12 +122,38 @@ def _limits(vessel: Vessel, speed: float) -> np.ndarray:
     )
 
 
+BUILD_CACHE_SIZE = 256
+_BUILDS: OrderedDict[tuple[object, ...], tuple[Vessel, Built, Values, float]] = OrderedDict()
+_BUILDS_LOCK = threading.Lock()
+
+
 def _build(vessel: Vessel, variant: Variant, speed: float | None) -> tuple[Built, Values, float]:
-    values = vessel.table.resolve(variant.overrides, variant.scales)
-    approach = values["U_nom"] if speed is None else speed
-    _check_positive("speed", approach)
-    built = vessel.build(values, approach)
-    return built, values, approach
+    """The resolved values and the built model of a variant at a speed. The last
+    :data:`BUILD_CACHE_SIZE` builds are kept (a dashboard or a client asks for the same ship with other
+    commands; resolving and building is a tenth of a short run's time); every caller gets its own copy of
+    the arrays and values, so nothing a caller does reaches the next."""
+    key = (
+        vessel.id,
+        id(vessel),  # a linear twin shares the id; checked with `is` below (an id can be reused)
+        tuple(sorted((k, float(v)) for k, v in variant.overrides.items())),
+        tuple(sorted((k, float(v)) for k, v in variant.scales.items())),
+        speed,
+    )
+    with _BUILDS_LOCK:
+        hit = _BUILDS.get(key)
+        if hit is not None and hit[0] is vessel:
+            _BUILDS.move_to_end(key)
+    if hit is None or hit[0] is not vessel:
+        resolved = vessel.table.resolve(variant.overrides, variant.scales)
+        speed_ = resolved["U_nom"] if speed is None else speed
+        _check_positive("speed", speed_)
+        hit = (vessel, vessel.build(resolved, speed_), resolved, speed_)
+        with _BUILDS_LOCK:
+            _BUILDS[key] = hit
+            while len(_BUILDS) > BUILD_CACHE_SIZE:
+                _BUILDS.popitem(last=False)
+    _, built, values, approach = hit
+    return Built(built.P.copy(), built.S, built.x0.copy()), dict(values), approach
 
 
 def _initial(vessel: Vessel, built: Built, initial_heel: float) -> np.ndarray:
