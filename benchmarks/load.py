@@ -8,9 +8,13 @@ the generator itself was is reported too ("lag").
 
 Per rate: sent, completed, statuses (2xx; 503 with and without Retry-After; other 4xx; other 5xx),
 client timeouts and transport errors, latency p50/p90/p99/max of the completed requests, the 2xx answered
-per second, and the generator's CPU. Then the highest rate that held (p99 <= ``--p99-ms``, no 5xx other
-than 503, every request answered) and one run at twice that rate: any 5xx other than 503, and whether
-every request completed (no hang).
+per second, and the generator's CPU. Then the highest rate that held (p99 <= ``--p99-ms``, at most 1 % of
+the requests refused with 503, no other 5xx, every request answered) and one run at twice that rate: any
+5xx other than 503, and whether every request completed (no hang).
+
+The generator is a lean HTTP/1.1 client on asyncio streams over uvloop (:class:`RawPool`: keep-alive
+connections opened on demand, the request bytes built once, the answer read by Content-Length), not
+httpx, whose 2.4 ms of CPU per request took most of a core from the server at 250 req/s.
 
 Bounded: every request has a client timeout (``--timeout``), a rate ends at most ``--timeout`` + 5 s after
 its last request is due, and the whole run stops by itself. Starts its own ``python -m backend`` on a free
@@ -33,7 +37,7 @@ import sys
 import tempfile
 import time
 from collections import Counter
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Coroutine, Iterator
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -44,6 +48,8 @@ from benchmarks.http import BODY, free_port
 DEFAULT_RATES = (25.0, 50.0, 75.0, 100.0, 150.0, 200.0)
 QUICK_RATES = (25.0, 50.0)
 PATH = "/api/v1/simulations"
+IDLE_REUSE_S = 2.0  # a pooled connection idle longer is closed, not reused (the server's keep-alive: 5 s)
+MAX_REFUSED_FRACTION = 0.01  # a rate is held with at most 1 % of its requests refused (503)
 START_TIMEOUT_S = 300.0  # the backend's start-up, numba's compilation included, on a busy machine
 
 
@@ -77,10 +83,13 @@ class RateResult:
         return self.completed == self.sent and self.unfinished == 0
 
     def held(self, p99_ms: float) -> bool:
-        """The service kept up: p99 of the answers within ``p99_ms``, no 5xx but 503, nothing lost."""
+        """The service kept up: p99 of the answers within ``p99_ms``, at most 1 % refused (503), no other
+        5xx, nothing lost."""
+        refused = self.status.get("503_retry_after", 0) + self.status.get("503_bare", 0)
         return (
             self.p99_ms is not None
             and self.p99_ms <= p99_ms
+            and refused <= MAX_REFUSED_FRACTION * self.sent
             and self.other_5xx == 0
             and self.timeouts == 0
             and self.transport_errors == 0
@@ -93,12 +102,11 @@ def _percentile(values: list[float], q: float) -> float:
     return s[min(len(s) - 1, int(q * len(s)))]
 
 
-def _status_class(response: httpx.Response) -> str:
-    code = response.status_code
+def _status_class(code: int, retry_after: bool) -> str:
     if 200 <= code < 300:
         return "2xx"
     if code == 503:
-        return "503_retry_after" if "retry-after" in response.headers else "503_bare"
+        return "503_retry_after" if retry_after else "503_bare"
     if 400 <= code < 500:
         return "4xx"
     if code >= 500:
@@ -106,20 +114,84 @@ def _status_class(response: httpx.Response) -> str:
     return f"{code // 100}xx"
 
 
-async def _one(
-    client: httpx.AsyncClient, due: float, timeout_s: float, out: list[tuple[str, float, float]]
-) -> None:
+class RawPool:
+    """Keep-alive HTTP/1.1 connections on asyncio streams, each carrying one request at a time: the same
+    bytes sent every time (built once), the answer's status line and headers read, its body read by
+    Content-Length and dropped. About a tenth of httpx's CPU per request, which matters when the
+    generator shares the server's two cores (httpx took 2.4 ms a request here, most of a core at
+    250 req/s). Connections are opened on demand up to ``limit``; a request beyond waits for one."""
+
+    def __init__(self, url: str, path: str, body: bytes, limit: int) -> None:
+        host_port = url.removeprefix("http://").rstrip("/")
+        self.host, _, port = host_port.partition(":")
+        self.port = int(port or 80)
+        self.request = (
+            f"POST {path} HTTP/1.1\r\nHost: {host_port}\r\nContent-Type: application/json\r\n"
+            f"Content-Length: {len(body)}\r\n\r\n"
+        ).encode() + body
+        self.idle: list[tuple[asyncio.StreamReader, asyncio.StreamWriter, float]] = []
+        self.slots = asyncio.Semaphore(limit)
+        self.open: set[asyncio.StreamWriter] = set()
+
+    async def post(self) -> tuple[int, bool]:
+        """(status, whether a Retry-After header came). Raises on a transport error."""
+        async with self.slots:
+            conn = None
+            while self.idle and conn is None:
+                reader, writer, since = self.idle.pop()
+                if time.monotonic() - since < IDLE_REUSE_S:
+                    conn = reader, writer
+                else:  # the server may be closing it (its keep-alive timeout): never reuse a stale one
+                    self._drop(writer)
+            if conn is None:
+                conn = await asyncio.open_connection(self.host, self.port)
+                self.open.add(conn[1])
+            reader, writer = conn
+            try:
+                writer.write(self.request)
+                head = await reader.readuntil(b"\r\n\r\n")
+                lines = head.split(b"\r\n")
+                status = int(lines[0].split(b" ", 2)[1])
+                length, retry_after, close = 0, False, False
+                for line in lines[1:]:
+                    name, _, value = line.partition(b":")
+                    name = name.strip().lower()
+                    if name == b"content-length":
+                        length = int(value)
+                    elif name == b"retry-after":
+                        retry_after = True
+                    elif name == b"connection" and value.strip().lower() == b"close":
+                        close = True
+                await reader.readexactly(length)
+            except BaseException:
+                self._drop(writer)
+                raise
+            if close:
+                self._drop(writer)
+            else:
+                self.idle.append((reader, writer, time.monotonic()))
+            return status, retry_after
+
+    def _drop(self, writer: asyncio.StreamWriter) -> None:
+        self.open.discard(writer)
+        writer.close()
+
+    def close(self) -> None:
+        for writer in list(self.open):
+            self._drop(writer)
+        self.idle.clear()
+
+
+async def _one(pool: RawPool, due: float, timeout_s: float, out: list[tuple[str, float, float]]) -> None:
     """One request due at ``due`` (perf_counter); appends (outcome, latency from ``due``, send lag) in s.
-    ``timeout_s`` bounds the whole request (httpx's own timeouts are per phase and per read)."""
+    ``timeout_s`` bounds the whole request, the wait for a connection included."""
     lag = time.perf_counter() - due
     try:
-        response = await asyncio.wait_for(client.post(PATH, json=BODY), timeout_s)
-        outcome = _status_class(response)
-    except (httpx.TimeoutException, TimeoutError):
+        status, retry_after = await asyncio.wait_for(pool.post(), timeout_s)
+        outcome = _status_class(status, retry_after)
+    except TimeoutError:
         outcome = "timeout"
-    except httpx.TransportError as err:
-        outcome = f"error:{type(err).__name__}"
-    except Exception as err:  # anything else is counted too, never lost
+    except Exception as err:  # a transport error (reset, refused, a cut answer) is counted, never lost
         outcome = f"error:{type(err).__name__}"
     out.append((outcome, time.perf_counter() - due, lag))
 
@@ -129,11 +201,9 @@ async def _run_rate(
 ) -> RateResult:
     n = max(1, round(rate * duration_s))
     results: list[tuple[str, float, float]] = []
-    limits = httpx.Limits(max_connections=max_connections, max_keepalive_connections=max_connections)
-    # the pool wait is part of the timeout too, so a request stuck behind the connection limit still ends
-    timeout = httpx.Timeout(timeout_s)
+    pool = RawPool(url, PATH, json.dumps(BODY).encode(), max_connections)
     cpu0 = resource.getrusage(resource.RUSAGE_SELF)
-    async with httpx.AsyncClient(base_url=url, timeout=timeout, limits=limits) as client:
+    try:
         tasks: list[asyncio.Task[None]] = []
         start = time.perf_counter()
         for k in range(n):
@@ -141,7 +211,7 @@ async def _run_rate(
             delay = due - time.perf_counter()
             if delay > 0:
                 await asyncio.sleep(delay)
-            tasks.append(asyncio.create_task(_one(client, due, timeout_s, results)))
+            tasks.append(asyncio.create_task(_one(pool, due, timeout_s, results)))
         # every request has its client timeout: all are done by then (the margin is for a busy machine)
         _, pending = await asyncio.wait(tasks, timeout=timeout_s + 5.0)
         for task in pending:
@@ -149,6 +219,8 @@ async def _run_rate(
         if pending:
             await asyncio.wait(pending, timeout=5.0)
         wall = time.perf_counter() - start
+    finally:
+        pool.close()
     cpu1 = resource.getrusage(resource.RUSAGE_SELF)
     cpu_s = (cpu1.ru_utime - cpu0.ru_utime) + (cpu1.ru_stime - cpu0.ru_stime)
 
@@ -174,6 +246,15 @@ async def _run_rate(
     res.lag_p99_ms = round(1e3 * _percentile(lags, 0.99), 1) if lags else 0.0
     res.client_cpu_percent = round(100 * cpu_s / wall, 0) if wall > 0 else 0.0
     return res
+
+
+def _event_loop_run(coro: Coroutine[Any, Any, RateResult]) -> RateResult:
+    """The rate on uvloop (the generator's own CPU is taken from the server's cores), else asyncio."""
+    try:
+        import uvloop
+    except ImportError:
+        return asyncio.run(coro)
+    return uvloop.run(coro)
 
 
 def _wait_healthy(url: str, deadline_s: float, proc: subprocess.Popen[bytes] | None = None) -> dict[str, Any]:
@@ -322,14 +403,15 @@ def main() -> None:
         )
         print(
             f"open loop, {duration:g} s per rate, client timeout {args.timeout:g} s, "
-            f"pass = p99 <= {args.p99_ms:g} ms, no 5xx but 503, every request answered",
+            f"pass = p99 <= {args.p99_ms:g} ms, at most {100 * MAX_REFUSED_FRACTION:g} % refused (503), no "
+            "other 5xx, every request answered",
             flush=True,
         )
         rows: list[tuple[str, RateResult]] = []
 
         def run(label: str, rate: float) -> RateResult:
             _wait_healthy(url, 60.0, proc)  # the last rate's leftovers are done (or the service is gone)
-            res = asyncio.run(_run_rate(url, rate, duration, args.timeout, args.max_connections))
+            res = _event_loop_run(_run_rate(url, rate, duration, args.timeout, args.max_connections))
             rows.append((label, res))
             print(
                 f"  {rate:g} req/s: {res.completed}/{res.sent} answered, {res.status}, timeouts "
