@@ -25,7 +25,7 @@ from backend.api.routes import (
     simulations,
     vessels,
 )
-from backend.ships import simulate
+from backend.api.warm import warm_up
 
 API_PREFIX = "/api/v1"
 DEFAULT_ORIGINS = "http://127.0.0.1:8080,http://localhost:8080"  # the dashboard's origin
@@ -38,7 +38,7 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
     # "warming" (503) until it is done: a client that waits for 200 (make run, the dashboard, the tests)
     # never meets a request stalled behind the compiler.
     def warm() -> None:
-        simulate.warm_up()
+        warm_up()  # the kernels, then every kind of request once (backend/api/warm.py)
         app.state.warm.set()
 
     threading.Thread(target=warm, name="rudderlab-warm-up", daemon=True).start()

@@ -1,0 +1,57 @@
+"""The warm-up compiles everything a request can meet: no request afterwards compiles a numba kernel."""
+
+from __future__ import annotations
+
+import importlib
+import json
+import pkgutil
+
+from numba.core.registry import CPUDispatcher
+
+import backend.ships
+from backend.api import warm
+from backend.api.convert import manoeuvres, simulations
+from shared_models.manoeuvres import ManoeuvreRequest, ReportRequest
+from shared_models.simulation import BatchRequest, SimulationRequest
+
+
+def _dispatchers() -> dict[str, CPUDispatcher]:
+    found = {}
+    for info in pkgutil.walk_packages(backend.ships.__path__, "backend.ships."):
+        module = importlib.import_module(info.name)
+        for name, value in vars(module).items():
+            if isinstance(value, CPUDispatcher) and value.__module__ == info.name:
+                found[f"{info.name}.{name}"] = value
+    return found
+
+
+def _signatures() -> dict[str, int]:
+    return {name: len(d.signatures) for name, d in _dispatchers().items()}
+
+
+def test_no_request_compiles_after_the_warm_up() -> None:
+    warm.warm_up()
+    before = _signatures()
+    assert before["backend.ships.integrate.run"] >= 1 and before["backend.ships.integrate.run_batch"] >= 1
+    # requests unlike the warm-up's own: other lengths, sample times, speeds, overrides, heel, formats
+    for vessel in ("naval_vessel", "container_rpmm", "mariner", "nomoto_tanker", "container_son_nomoto"):
+        for rudder in warm.RUDDERS:
+            body = {
+                "vessel": vessel,
+                "duration_s": 33,
+                "sample_time_s": 0.25,
+                "initial_speed_m_s": 5.0,
+                "rudder": rudder,
+                "parameter_scale": {"T_delta": 1.5} if vessel != "nomoto_tanker" else {},
+            }
+            req = SimulationRequest.model_validate_json(json.dumps(body))
+            simulations.run(req, "csv", None)  # type: ignore[arg-type]
+        batch = {"runs": [{"vessel": vessel, "duration_s": 10, "rudder": r} for r in warm.RUDDERS]}
+        simulations.run_batch(BatchRequest.model_validate_json(json.dumps(batch)), None)  # type: ignore[arg-type]
+        zigzag = {"vessel": vessel, "kind": "zigzag", "rudder_deg": 10, "heading_deg": 10}
+        zigzag["side"] = "starboard"
+        manoeuvres.run_manoeuvre(ManoeuvreRequest.model_validate_json(json.dumps(zigzag)), None)
+    manoeuvres.run_report(ReportRequest.model_validate_json('{"vessel": "naval_vessel"}'), None)
+    after = _signatures()
+    compiled = {name: n - before.get(name, 0) for name, n in after.items() if n != before.get(name, 0)}
+    assert compiled == {}, f"compiled after the warm-up: {compiled}"
