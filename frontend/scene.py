@@ -293,5 +293,7 @@ class ShipScene:
         cam = getattr(self.client, "camera", None)  # a ViserServer (headless tests) has no camera
         if cam is None:
             return
-        cam.look_at = target
+        # position first: viser's position setter moves look_at by the same offset (it keeps the view
+        # direction), so a look_at set before it would end up as far from the ship as the camera moved
         cam.position = target + np.array([offset[0], offset[1], 0.45 * d])
+        cam.look_at = target
