@@ -15,11 +15,15 @@ from shared_models.simulation import SimulationRequest, SimulationResponse
 
 
 class ApiError(RuntimeError):
-    """The backend answered with an error (``status`` 4xx/5xx) or could not be reached (``status`` None)."""
+    """The backend answered with an error (``status`` 4xx/5xx) or could not be reached (``status`` None).
+    ``errors``: the body's ``[{"field", "message"}]``, the request field each refusal is about."""
 
-    def __init__(self, message: str, status: int | None = None) -> None:
+    def __init__(
+        self, message: str, status: int | None = None, errors: list[dict[str, str]] | None = None
+    ) -> None:
         super().__init__(message)
         self.status = status
+        self.errors = errors or []
 
 
 class RudderLabClient:
@@ -40,11 +44,18 @@ class RudderLabClient:
         except httpx.TransportError as err:
             raise ApiError(f"the backend at {self.base_url} is unreachable ({type(err).__name__})") from None
         if resp.status_code >= 400:
+            errors: list[dict[str, str]] = []
             try:
-                detail = resp.json().get("detail", resp.text)
-            except ValueError:
+                body = resp.json()
+                detail = body.get("detail", resp.text)
+                errors = [
+                    {"field": str(e.get("field", "body")), "message": str(e.get("message", ""))}
+                    for e in body.get("errors", [])
+                    if isinstance(e, dict)
+                ]
+            except (ValueError, AttributeError):
                 detail = resp.text
-            raise ApiError(f"{resp.status_code}: {detail}", resp.status_code)
+            raise ApiError(f"{resp.status_code}: {detail}", resp.status_code, errors)
         return resp
 
     def health(self) -> bool:

@@ -3,16 +3,29 @@
 Everything the user can set lives in :class:`Settings` (degrees and SI, as in the API); :func:`to_request`
 turns it into the ``SimulationRequest`` the backend gets. Parameter edits are kept per vessel as either a
 percentage change (sent as ``parameter_scale``) or an absolute value (sent as ``parameters``).
+
+What a tab shows lives in :class:`SessionState`: the worker writes the backend's answers there and then
+announces them through :class:`Events`; the panels and the playback read it and draw.
 """
 
 from __future__ import annotations
 
+import threading
+from collections import defaultdict
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
+import numpy as np
+
+from shared_models import VesselDetail
+from shared_models.linearization import LinearizationResponse
+from shared_models.manoeuvres import ManoeuvreRequest, ManoeuvreResponse, ReportRequest, ReportResponse
+from shared_models.sensitivity import SensitivityRequest, SensitivityResponse
 from shared_models.simulation import (
     ChirpCommand,
     SimulationRequest,
+    SimulationResponse,
     SineCommand,
     SteeringOverride,
     StepCommand,
@@ -136,6 +149,76 @@ def to_request(s: Settings, model: Literal["nonlinear", "linear"] = "nonlinear")
     )
 
 
+def manoeuvre_request(
+    settings: Settings, kind: str, side: str, rudder_deg: float, heading_deg: float
+) -> ManoeuvreRequest:
+    """The manoeuvre with the Run tab's vessel, speed, steering machine and parameter changes."""
+    run = to_request(settings)
+    return ManoeuvreRequest(
+        vessel=run.vessel,
+        kind=kind,  # type: ignore[arg-type]  # one of the manoeuvre kinds
+        side="port" if side == "port" else "starboard",
+        rudder_deg=None if kind == "spiral" else rudder_deg,
+        heading_deg=heading_deg if kind == "zigzag" else None,
+        speed_m_s=run.initial_speed_m_s,
+        steering=run.steering,
+        parameters=run.parameters,
+        parameter_scale=run.parameter_scale,
+    )
+
+
+def report_request(settings: Settings) -> ReportRequest:
+    """The standard-manoeuvre report for the Run tab's vessel, speed, steering and parameter changes."""
+    run = to_request(settings)
+    return ReportRequest(
+        vessel=run.vessel,
+        speed_m_s=run.initial_speed_m_s,
+        steering=run.steering,
+        parameters=run.parameters,
+        parameter_scale=run.parameter_scale,
+    )
+
+
+class ChangesError(SettingsError):
+    def __init__(self, message: str) -> None:
+        super().__init__(message, "changes_percent")
+
+
+def parse_changes(text: str) -> list[float]:
+    """'-50, -10, 10, 50' -> [-50.0, -10.0, 10.0, 50.0]; a clear error naming the bad entry."""
+    out = []
+    for i, part in enumerate(p for p in text.replace(";", ",").split(",") if p.strip()):
+        try:
+            out.append(float(part.strip().replace("−", "-").rstrip("%")))
+        except ValueError:
+            raise ChangesError(f"change {i + 1} ({part.strip()!r}) is not a number") from None
+    if not out:
+        raise ChangesError("give at least one change in percent, e.g. -50, -10, 10, 50")
+    return out
+
+
+def sensitivity_request(settings: Settings, changes: list[float]) -> SensitivityRequest:
+    """The study for the Run tab's vessel and speed, both tests, as a job (so progress can be shown)."""
+    return SensitivityRequest(
+        vessel=settings.vessel,
+        changes_percent=changes,
+        tests=["step", "chirp"],
+        speed_m_s=settings.speed_m_s,
+        mode="job",
+    )
+
+
+def what_if(settings: Settings, test: str, parameter: str, change: float) -> Settings:
+    """The Run tab's settings for one sensitivity bar: the study's test command, the parameter changed
+    alone."""
+    base = replace(
+        settings, duration_s=150.0, start_s=0.0, edits=((parameter, ParameterEdit(percent=change)),)
+    )
+    if test == "chirp":
+        return replace(base, kind="chirp", angle_deg=5.0, period_start_s=10.0, period_end_s=6.0)
+    return replace(base, kind="step", angle_deg=10.0)
+
+
 @dataclass
 class Playback:
     """Where the animation is: time (s) into the current run, speed factor, playing, camera follow."""
@@ -146,10 +229,89 @@ class Playback:
     follow: bool = True
 
 
-@dataclass
-class Pinned:
-    """A run kept as the baseline overlay, with a label saying what it was."""
+def describe(s: Settings) -> str:
+    """One line saying what a run was: vessel, command, parameter changes."""
+    edits = ", ".join(
+        f"{n} {e.percent:+.0f}%" if e.absolute is None else f"{n}={e.absolute:g}" for n, e in s.edits
+    )
+    return f"{s.vessel}, {s.kind} {s.angle_deg:g}°" + (f", {edits}" if edits else "")
 
-    label: str
-    time_s: list[float] = field(default_factory=list)
-    series: dict[str, list[float]] = field(default_factory=dict)
+
+@dataclass
+class Run:
+    """A time history as the plots and the 3D view need it: time (s) and series by API name."""
+
+    time_s: np.ndarray
+    series: dict[str, np.ndarray]
+
+    @property
+    def end_s(self) -> float:
+        return float(self.time_s[-1]) if self.time_s.size else 0.0
+
+
+def run_from(time_s: list[float], series: dict[str, list[float] | None]) -> Run:
+    return Run(
+        np.asarray(time_s, float), {k: np.asarray(v, float) for k, v in series.items() if v is not None}
+    )
+
+
+@dataclass
+class SessionState:
+    """What one tab shows. The worker writes the backend's answers (under ``lock`` where several fields
+    change together); everything else reads."""
+
+    settings: Settings
+    detail: VesselDetail | None = None
+    current: SimulationResponse | None = None  # the Run tab's last run
+    current_run: Run | None = None  # what the 3D view and the plots show (that run, or a manoeuvre's)
+    linear_run: Run | None = None  # the linear model's run of the same command (overlay)
+    baseline: Run | None = None
+    baseline_label: str = ""
+    linearization: LinearizationResponse | None = None
+    lin_key: tuple[object, ...] | None = None
+    manoeuvre: ManoeuvreResponse | None = None
+    report: ReportResponse | None = None
+    study: SensitivityResponse | None = None
+    study_progress: list[float] = field(default_factory=list)  # progress seen while the last study ran
+    study_bars: list[tuple[str, list[float]]] = field(default_factory=list)  # (parameter, changes) a row
+    study_job: str | None = None
+    playback: Playback = field(default_factory=Playback)
+    runs_done: int = 0
+    last_latency_ms: float | None = None  # request -> state written, of the last run
+    lock: threading.Lock = field(default_factory=threading.Lock)
+
+    def steering_defaults(self) -> tuple[float, float, float]:
+        """(max angle deg, max rate deg/s, time constant s) of the vessel's steering machine."""
+        if self.detail is None:
+            return (float("nan"),) * 3
+        s = self.detail.steering
+        return (s.max_angle_deg, s.max_rate_deg_s, s.time_constant_s)
+
+    @property
+    def nominal_speed_m_s(self) -> float:
+        return self.detail.nominal_speed_m_s if self.detail else 8.0
+
+
+class Events:
+    """Named announcements from the worker ("vessel", "run", "manoeuvre"...) to whoever draws them.
+    Listeners run in the announcing thread, in the order they subscribed, holding ``changed``; it is
+    notified after each announcement, so a test waiting on it sees every listener's drawing or none."""
+
+    def __init__(self) -> None:
+        self._listeners: dict[str, list[Callable[..., None]]] = defaultdict(list)
+        self.changed = threading.Condition(threading.RLock())
+
+    def on(self, name: str, listener: Callable[..., None]) -> None:
+        self._listeners[name].append(listener)
+
+    def emit(self, name: str, *args: object) -> None:
+        with self.changed:
+            try:
+                for listener in list(self._listeners[name]):
+                    listener(*args)
+            finally:
+                self.changed.notify_all()
+
+    def notify(self) -> None:
+        with self.changed:
+            self.changed.notify_all()

@@ -1,4 +1,7 @@
-"""Controls: vessel and run, rudder command editor for every kind, steering machine, comparison."""
+"""Controls: vessel and run, rudder command editor for every kind, steering machine, comparison.
+
+Any change re-runs the simulation through the worker; a vessel change loads the vessel first. The
+controls show the settings of the run the worker makes (:meth:`Controls.show_settings`)."""
 
 from __future__ import annotations
 
@@ -6,7 +9,10 @@ from dataclasses import dataclass
 
 import viser
 
-from frontend.state import KINDS, Settings
+from frontend.panels import Context
+from frontend.quiet import is_quiet, quietly
+from frontend.state import KINDS, Settings, describe
+from shared_models import VesselDetail
 
 
 @dataclass
@@ -88,8 +94,66 @@ class Controls:
             edits=base.edits,
         )
 
+    def fields(self) -> dict[str, str]:
+        """Request field -> the label of the control that sets it (for the notices)."""
+        angle, start = self.angle.label, self.start.label
+        out = {
+            "vessel": self.vessel.label,
+            "duration_s": self.duration.label,
+            "initial_speed_m_s": self.speed.label,
+            "speed_m_s": self.speed.label,
+            "rudder": "Rudder command",
+            "steering.max_angle_deg": self.max_angle.label,
+            "steering.max_rate_deg_s": self.max_rate.label,
+            "steering.time_constant_s": self.time_constant.label,
+            "series": self.series.label,
+            "rudder.time_s": self.series.label,
+            "heading_deg": self.heading.label,
+        }
+        for name, label in {
+            "angle_deg": angle,
+            "amplitude_deg": angle,
+            "start_s": start,
+            "period_s": self.period.label,
+            "bias_deg": self.bias.label,
+            "period_start_s": self.period_start.label,
+            "period_end_s": self.period_end.label,
+            "first": self.first.label,
+        }.items():  # in the request (rudder.start_s) and in the command pydantic builds (start_s)
+            out[name] = out[f"rudder.{name}"] = label
+        out["rudder.heading_deg"] = self.heading.label
+        return out
 
-def build(gui: viser.GuiApi, vessel_ids: list[str], settings: Settings) -> Controls:
+    def show_vessel(self, detail: VesselDetail) -> None:
+        """The vessel's description, speed range and steering machine."""
+        u = detail.nominal_speed_m_s
+        with quietly():
+            self.vessel.value = detail.id
+            self.description.content = (
+                f"_{detail.description}_  \nL = {detail.length_m:g} m, {detail.dof} DOF"
+                + ("" if detail.dof >= 4 else " (no roll: the ship stays upright)")
+            )
+            self.speed.min, self.speed.max = round(0.3 * u, 1), round(1.6 * u, 1)
+            self.speed.value = u
+            self.max_angle.value = detail.steering.max_angle_deg
+            self.max_rate.value = detail.steering.max_rate_deg_s
+            self.time_constant.value = detail.steering.time_constant_s
+        self.clear_pin.disabled = True
+
+    def show_settings(self, s: Settings) -> None:
+        """The command fields from ``s`` (a what-if loaded from elsewhere)."""
+        with quietly():
+            self.kind.value = s.kind
+            self.angle.value = s.angle_deg
+            self.start.value = s.start_s
+            self.duration.value = s.duration_s
+            self.period_start.value = s.period_start_s
+            self.period_end.value = s.period_end_s
+            self.show_fields_for(s.kind)
+
+
+def build(ctx: Context, vessel_ids: list[str]) -> Controls:
+    gui, settings = ctx.gui, ctx.state.settings
     with gui.add_folder("Ship and run"):
         vessel = gui.add_dropdown("Vessel", options=vessel_ids, initial_value=settings.vessel)
         description = gui.add_markdown("")
@@ -147,4 +211,51 @@ def build(gui: viser.GuiApi, vessel_ids: list[str], settings: Settings) -> Contr
         linear,
     )
     controls.show_fields_for(settings.kind)
+    ctx.notices.name_fields(controls.fields)
+    _wire(ctx, controls)
     return controls
+
+
+def read(ctx: Context, c: Controls) -> Settings:
+    """The settings the controls show, with the state's vessel and parameter edits."""
+    st = ctx.state
+    return c.read(st.settings, st.nominal_speed_m_s, st.steering_defaults())
+
+
+def _wire(ctx: Context, c: Controls) -> None:
+    st, worker = ctx.state, ctx.worker
+
+    def on_change(_: viser.GuiEvent) -> None:
+        if is_quiet():  # a value the dashboard set itself, not the user's change
+            return
+        c.show_fields_for(c.kind.value)
+        worker.want_linear = bool(c.linear.value)
+        worker.request_run(read(ctx, c))
+
+    for handle in c.inputs():
+        handle.on_update(on_change)
+
+    @c.vessel.on_update
+    def _(_: viser.GuiEvent) -> None:
+        if is_quiet():
+            return
+        worker.request_run(Settings(vessel=c.vessel.value))
+
+    @c.pin.on_click
+    def _(_: viser.GuiEvent) -> None:
+        with st.lock:
+            if st.current_run is None:
+                return
+            st.baseline = st.current_run
+            st.baseline_label = describe(st.settings)
+        c.clear_pin.disabled = False
+        ctx.events.emit("overlays")
+
+    @c.clear_pin.on_click
+    def _(_: viser.GuiEvent) -> None:
+        with st.lock:
+            st.baseline = None
+        c.clear_pin.disabled = True
+        ctx.events.emit("overlays")
+
+    ctx.events.on("vessel", c.show_vessel)

@@ -1,5 +1,4 @@
-"""Linearisation panel: eigenvalues, roll period and damping beside T0, Nomoto constants, the right-half-plane
-zero warning, Bode plots of roll and heading."""
+"""Linear model tab: the linearisation's summary and the Bode plots of δ→φ and δ→ψ."""
 
 from __future__ import annotations
 
@@ -9,66 +8,9 @@ import numpy as np
 import viser
 import viser.uplot as up
 
-from frontend.panels.plots import y_range
-from shared_models.linearization import Bode, LinearizationResponse
-
-NO_ROLL = "no roll DOF in this model"
-BODE_X = {"x": up.Scale(time=False, distr=3, log=10)}
-
-
-def _bode_or_gap(bode: Bode | None, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """(magnitude, phase), NaN (an empty curve) where the model has no such output."""
-    if bode is None:
-        return np.full(n, np.nan), np.full(n, np.nan)
-    return np.asarray(bode.magnitude_db), np.asarray(bode.phase_deg)
-
-
-def _c(z: list[float]) -> str:
-    re, im = z
-    return f"{re:.4g}" if abs(im) < 1e-12 else f"{re:.4g} {'+' if im >= 0 else '−'} {abs(im):.4g}j"
-
-
-def summary(lin: LinearizationResponse) -> str:
-    lines = [f"**Linear model about straight running at {lin.speed_m_s:.2f} m/s** ({lin.method})", ""]
-    lines.append("Eigenvalues (1/s): " + ", ".join(_c(e) for e in lin.eigenvalues))
-    unstable = [e for e in lin.eigenvalues if e[0] > 0]
-    if unstable:
-        lines.append(f"  \n⚠ unstable mode(s): {', '.join(_c(e) for e in unstable)} (course unstable)")
-    if lin.roll_mode is not None:
-        rm = lin.roll_mode
-        t0 = f"{rm.period_formula_s:.2f} s" if rm.period_formula_s is not None else "undefined (GM ≤ 0)"
-        lines.append(
-            f"  \nRoll: period **{rm.period_s:.2f} s**, ζ = {rm.damping_ratio:.3f}, "
-            f"ωn = {rm.natural_frequency_rad_s:.3f} rad/s; T0 (P&B 8.1) = {t0}"
-        )
-    elif lin.transfer_functions.roll is None:
-        lines.append(f"  \nRoll: {NO_ROLL}")
-    if lin.nomoto is not None:
-        n = lin.nomoto
-        if n.T2_s is None or n.T3_s is None:
-            lines.append(f"  \nNomoto (first order): K = {n.K_1_s:.4g} 1/s, T = {n.T_s:.3g} s")
-        else:
-            lines.append(
-                f"  \nNomoto: K = {n.K_1_s:.4g} 1/s, T1 = {n.T1_s:.3g} s, T2 = {n.T2_s:.3g} s, "
-                f"T3 = {n.T3_s:.3g} s, T = {n.T_s:.3g} s"
-            )
-    if lin.pivot_point_m is not None:
-        lines.append(f"  \nPivot point (Fossen 7.65): {lin.pivot_point_m:.1f} m forward of midships")
-    elif lin.transfer_functions.sway is None:
-        lines.append("  \nPivot point: undefined (no sway DOF in this model)")
-    roll = lin.transfer_functions.roll
-    if roll is not None and roll.non_minimum_phase:
-        zeros = [_c(z) for z in roll.zeros if z[0] > 0]
-        lines.append(
-            f"  \n⚠ **Non-minimum-phase roll**: δ → φ has a right-half-plane zero at {', '.join(zeros)}: "
-            "the ship first heels into the turn, then out of it."
-        )
-    if lin.comparison is not None:
-        lines.append(
-            f"  \n{lin.comparison.other_method} vs {lin.method}: max relative difference "
-            f"{lin.comparison.max_relative_difference:.2e}"
-        )
-    return "\n".join(lines)
+from frontend.figures.linear import BODE_X, bode_plots, summary
+from frontend.panels import Context
+from shared_models.linearization import LinearizationResponse
 
 
 @dataclass
@@ -80,20 +22,14 @@ class LinearPanel:
 
     def show(self, lin: LinearizationResponse) -> None:
         self.text.content = summary(lin)
-        fr = lin.frequency_response
-        w = np.asarray(fr.omega_rad_s)
-        roll_mag, roll_phase = _bode_or_gap(fr.roll, w.size)
-        self.note.content = "" if fr.roll is not None else f"_Bode δ→φ: {NO_ROLL}; δ→ψ only._"
-        for handle, data in (
-            (self.magnitude, (w, roll_mag, np.asarray(fr.heading.magnitude_db))),
-            (self.phase, (w, roll_phase, np.asarray(fr.heading.phase_deg))),
-        ):
-            # uPlot's own y auto-range turns an all-NaN curve (no roll DOF) into an empty chart
-            handle.scales = {**BODE_X, "y": up.Scale(auto=False, range=y_range(data))}
-            handle.data = data
+        mag, phase, mag_scales, phase_scales, note = bode_plots(lin)
+        self.note.content = note
+        self.magnitude.scales, self.magnitude.data = mag_scales, mag
+        self.phase.scales, self.phase.data = phase_scales, phase
 
 
-def build(gui: viser.GuiApi) -> LinearPanel:
+def build(ctx: Context) -> LinearPanel:
+    gui = ctx.gui
     text = gui.add_markdown("_Linearising…_")
     note = gui.add_markdown("")
     series = (
@@ -101,10 +37,17 @@ def build(gui: viser.GuiApi) -> LinearPanel:
         up.Series(label="δ→φ", stroke="#1f77b4", width=2),
         up.Series(label="δ→ψ", stroke="#2ca02c", width=2),
     )
-    scales = BODE_X
     zeros = (np.array([1e-3, 10.0]), np.zeros(2), np.zeros(2))
     magnitude = gui.add_uplot(
-        data=zeros, series=series, scales=scales, title="Bode magnitude (dB, per rad)", aspect=2.0
+        data=zeros, series=series, scales=BODE_X, title="Bode magnitude (dB, per rad)", aspect=2.0
     )
-    phase = gui.add_uplot(data=zeros, series=series, scales=scales, title="Bode phase (deg)", aspect=2.0)
-    return LinearPanel(text, note, magnitude, phase)
+    phase = gui.add_uplot(data=zeros, series=series, scales=BODE_X, title="Bode phase (deg)", aspect=2.0)
+    panel = LinearPanel(text, note, magnitude, phase)
+
+    def on_run() -> None:
+        lin = ctx.state.linearization
+        if lin is not None:
+            panel.show(lin)
+
+    ctx.events.on("run", on_run)
+    return panel

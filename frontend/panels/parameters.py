@@ -3,12 +3,15 @@ by percent (slider) or to an absolute value, reset one or all."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 
 import viser
 
+from frontend.panels import Context
+from frontend.quiet import is_quiet, quietly
 from frontend.state import ParameterEdit, Settings
-from shared_models import ParameterInfo
+from shared_models import ParameterInfo, VesselDetail
 
 
 def label(p: ParameterInfo) -> str:
@@ -64,14 +67,39 @@ class ParameterPanel:
     def selected(self) -> ParameterInfo:
         return self.params[self.by_label[self.choice.value]]
 
+    def show_vessel(self, detail: VesselDetail) -> None:
+        with quietly():
+            self.load(detail.parameters)
+            self.absolute.value = self.selected().value
+            self.percent.value = 0.0
+
+    def show_settings(self, settings: Settings) -> None:
+        """The selected parameter's edit and the list of changes from ``settings``."""
+        if not self.params:
+            return
+        with quietly():
+            edit = dict(settings.edits).get(self.selected().name)
+            self.percent.value = edit.percent if edit is not None and edit.absolute is None else 0.0
+        self.show(settings)
+
+    def select(self, name: str) -> None:
+        label_of = {v: k for k, v in self.by_label.items()}
+        if name in label_of:
+            with quietly():
+                self.choice.value = label_of[name]
+
     def show(self, settings: Settings) -> None:
+        if not self.params:
+            return
         p = self.selected()
         edit = dict(settings.edits).get(p.name)
         self.info.content = describe(p, edit)
         self.changed.content = summary(settings.edits, self.params)
 
 
-def build(gui: viser.GuiApi) -> ParameterPanel:
+def build(ctx: Context, read: Callable[[], Settings]) -> ParameterPanel:
+    """``read()``: the Run tab's settings as the controls show them."""
+    gui = ctx.gui
     with gui.add_folder("Parameters", expand_by_default=False):
         choice = gui.add_dropdown("Parameter", options=["(loading)"])
         info = gui.add_markdown("")
@@ -81,6 +109,67 @@ def build(gui: viser.GuiApi) -> ParameterPanel:
         reset_one = gui.add_button("Reset this parameter")
         reset_all = gui.add_button("Reset all parameters")
         changed = gui.add_markdown("")
-    return ParameterPanel(
+    panel = ParameterPanel(
         choice, info, percent, absolute, apply_absolute, reset_one, reset_all, changed, {}, {}
     )
+    ctx.notices.name_fields(lambda: {f"parameters.{n}": f"parameter {n}" for n in panel.params})
+    _wire(ctx, panel, read)
+    return panel
+
+
+def _wire(ctx: Context, p: ParameterPanel, read: Callable[[], Settings]) -> None:
+    st = ctx.state
+
+    def edit(name: str, change: ParameterEdit | None) -> None:
+        """``change`` of parameter ``name`` (None: back to published) into the settings, then a run."""
+        with st.lock:
+            st.settings = st.settings.with_edit(name, change)
+        p.show(st.settings)
+        ctx.worker.request_run(read())
+
+    @p.choice.on_update
+    def _(_: viser.GuiEvent) -> None:
+        if is_quiet() or not p.params:
+            return
+        e = dict(st.settings.edits).get(p.selected().name, ParameterEdit())
+        with quietly():
+            p.percent.value = e.percent if e.absolute is None else 0.0
+            p.absolute.value = e.absolute if e.absolute is not None else p.selected().value
+        p.show(st.settings)
+
+    @p.percent.on_update
+    def _(_: viser.GuiEvent) -> None:
+        if is_quiet() or not p.params:
+            return
+        edit(p.selected().name, ParameterEdit(percent=float(p.percent.value)))
+
+    @p.apply_absolute.on_click
+    def _(_: viser.GuiEvent) -> None:
+        if not p.params:
+            return
+        with quietly():
+            p.percent.value = 0.0
+        edit(p.selected().name, ParameterEdit(absolute=float(p.absolute.value)))
+
+    @p.reset_one.on_click
+    def _(_: viser.GuiEvent) -> None:
+        if not p.params:
+            return
+        with quietly():
+            p.percent.value = 0.0
+            p.absolute.value = p.selected().value
+        edit(p.selected().name, None)
+
+    @p.reset_all.on_click
+    def _(_: viser.GuiEvent) -> None:
+        with st.lock:
+            st.settings = replace(st.settings, edits=())
+        with quietly():
+            p.percent.value = 0.0
+            if p.params:
+                p.absolute.value = p.selected().value
+        p.show(st.settings)
+        ctx.worker.request_run(read())
+
+    ctx.events.on("vessel", p.show_vessel)
+    ctx.events.on("run", lambda: p.show(st.settings))

@@ -24,7 +24,7 @@ def session(api_url: str) -> Iterator[Session]:
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     api = RudderLabClient(api_url)
     s = Session(HeadlessClient(server), api, api.vessels())  # type: ignore[arg-type]
-    wait_for(s, lambda: s.runs_done >= 1)
+    wait_for(s, lambda: s.state.runs_done >= 1)
     yield s
     s.close()
     server.stop()
@@ -39,31 +39,34 @@ def miss_m(session: Session) -> float:
 
 
 def pause(session: Session) -> None:
-    session.playback.playing = False
-    session._show_play_state()
+    session.state.playback.playing = False
+    session.player.show_play_state()
 
 
 def test_camera_looks_at_the_ship_after_scrubbing(session: Session) -> None:
     pause(session)
     for t in (100.0, 5.0, 140.0, 60.0):  # jumps of hundreds of metres along the track
-        session.scrub.value = t
+        session.player.scrub.value = t
         assert miss_m(session) < session.scene.length, f"after scrubbing to {t} s"
 
 
 def test_camera_looks_at_the_ship_after_a_new_run_while_paused(session: Session) -> None:
     pause(session)
-    session.scrub.value = 120.0
-    runs = session.runs_done
+    session.player.scrub.value = 120.0
+    runs = session.state.runs_done
     session.controls.angle.value = 35.0  # a much tighter turn: the ship at 120 s is elsewhere
-    wait_for(session, lambda: session.runs_done > runs)
-    assert not session.playback.playing
+    wait_for(session, lambda: session.state.runs_done > runs)
+    assert not session.state.playback.playing
     assert miss_m(session) < session.scene.length
 
 
 def test_camera_looks_at_the_ship_after_a_vessel_switch(session: Session) -> None:
     pause(session)
-    session.scrub.value = 120.0
+    session.player.scrub.value = 120.0
     session.controls.vessel.value = "container_rpmm"
-    wait_for(session, lambda: session.current is not None and session.current.vessel == "container_rpmm")
+    wait_for(
+        session,
+        lambda: session.state.current is not None and session.state.current.vessel == "container_rpmm",
+    )
     assert session.scene.length == pytest.approx(230.66)
     assert miss_m(session) < session.scene.length

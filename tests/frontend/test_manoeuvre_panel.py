@@ -6,7 +6,7 @@ import httpx
 import numpy as np
 import pytest
 
-from frontend.panels import manoeuvres as panel
+from frontend.figures import manoeuvres as panel
 from frontend.session import Session
 from shared_models.manoeuvres import ManoeuvreResponse, ReportResponse
 from tests.frontend.test_session import session, wait_for  # the session fixture
@@ -71,18 +71,18 @@ def test_session_runs_a_manoeuvre_and_the_report(session: Session) -> None:
     m = session.manoeuvres
     m.kind.value = panel.KIND_LABELS["zigzag"]  # as the user picking it
     assert m.rudder.value == 10.0 and m.heading.visible and m.rudder.visible
-    session._start_manoeuvre(report=False)  # the button's callback
-    wait_for(session, lambda: session.manoeuvre is not None and not m.run.disabled)  # the job has ended
-    resp = session.manoeuvre
+    session.manoeuvres.run.value = True  # the button's callback
+    wait_for(session, lambda: session.state.manoeuvre is not None and not m.run.disabled)  # the job has ended
+    resp = session.state.manoeuvre
     assert resp is not None and resp.kind == "zigzag" and resp.time_s is not None
     assert "overshoot 1" in m.text.content and "10/10 zig-zag first overshoot" in m.text.content
     # the manoeuvre plays in the 3D view and the time-history plots
-    assert session.current_run is not None
-    assert session.current_run.time_s[-1] == pytest.approx(resp.time_s[-1])
-    assert session.scrub.max == pytest.approx(resp.time_s[-1])
-    session._start_manoeuvre(report=True)
-    wait_for(session, lambda: session.report is not None and not m.run.disabled)
-    rep: ReportResponse = session.report  # type: ignore[assignment]
+    assert session.state.current_run is not None
+    assert session.state.current_run.time_s[-1] == pytest.approx(resp.time_s[-1])
+    assert session.player.scrub.max == pytest.approx(resp.time_s[-1])
+    session.manoeuvres.report.value = True
+    wait_for(session, lambda: session.state.report is not None and not m.run.disabled)
+    rep: ReportResponse = session.state.report  # type: ignore[assignment]
     assert len(rep.criteria) == 6
     assert "✗ **fail**" in m.text.content  # the naval vessel's tactical diameter: 6.5 L > 5 L
     assert "astern" in m.text.content
@@ -93,6 +93,6 @@ def test_session_reports_a_refused_manoeuvre(session: Session) -> None:
     m = session.manoeuvres
     m.kind.value = panel.KIND_LABELS["turning_circle"]
     m.rudder.value = 60.0  # beyond the naval vessel's 45 deg limit
-    session._start_manoeuvre(report=False)
-    wait_for(session, lambda: any(t == "The manoeuvre failed" for t, _ in session.notifications))
-    assert "rudder" in session.notifications[-1][1] and "45" in session.notifications[-1][1]
+    session.manoeuvres.run.value = True
+    wait_for(session, lambda: any(t == "The manoeuvre failed" for t, _ in session.notices.notifications))
+    assert "rudder" in session.notices.notifications[-1][1] and "45" in session.notices.notifications[-1][1]

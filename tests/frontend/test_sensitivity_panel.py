@@ -6,9 +6,9 @@ from __future__ import annotations
 import httpx
 import pytest
 
-from frontend.panels import sensitivity as panel
+from frontend import state
+from frontend.figures import sensitivity as panel
 from frontend.session import Session
-from frontend.state import Settings
 from shared_models.sensitivity import SensitivityResponse
 from tests.frontend.test_session import session, wait_for
 
@@ -28,12 +28,12 @@ def study(client: httpx.Client) -> SensitivityResponse:
 
 
 def test_parse_changes() -> None:
-    assert panel.parse_changes("-50, -10; 10 ,50%") == [-50.0, -10.0, 10.0, 50.0]
-    assert panel.parse_changes("−20") == [-20.0]  # a typographic minus
-    with pytest.raises(panel.ChangesError, match="change 2"):
-        panel.parse_changes("10, ten")
-    with pytest.raises(panel.ChangesError):
-        panel.parse_changes(" , ")
+    assert state.parse_changes("-50, -10; 10 ,50%") == [-50.0, -10.0, 10.0, 50.0]
+    assert state.parse_changes("−20") == [-20.0]  # a typographic minus
+    with pytest.raises(state.ChangesError, match="change 2"):
+        state.parse_changes("10, ten")
+    with pytest.raises(state.ChangesError):
+        state.parse_changes(" , ")
 
 
 def test_chart_and_table_follow_the_ranking(study: SensitivityResponse) -> None:
@@ -55,7 +55,9 @@ def test_bar_labels_carry_each_runs_J(study: SensitivityResponse) -> None:
 
 
 def test_what_if_settings() -> None:
-    s = panel.what_if(Settings(vessel="naval_vessel", angle_deg=3.0, kind="sine"), "chirp", "K_p", -50.0)
+    s = state.what_if(
+        state.Settings(vessel="naval_vessel", angle_deg=3.0, kind="sine"), "chirp", "K_p", -50.0
+    )
     assert (s.kind, s.angle_deg, s.period_start_s, s.period_end_s, s.duration_s) == (
         "chirp",
         5.0,
@@ -64,27 +66,29 @@ def test_what_if_settings() -> None:
         150.0,
     )
     assert dict(s.edits)["K_p"].percent == -50.0 and len(s.edits) == 1
-    s = panel.what_if(s, "step", "N_|u|r", 10.0)
+    s = state.what_if(s, "step", "N_|u|r", 10.0)
     assert (s.kind, s.angle_deg) == ("step", 10.0) and dict(s.edits) == {"N_|u|r": dict(s.edits)["N_|u|r"]}
 
 
 def test_session_study_progress_and_bar_click(session: Session) -> None:
     sp = session.sensitivity
     sp.changes.value = "-50, 50"
-    session._start_study()  # the button's callback
-    wait_for(session, lambda: session.study is not None and not sp.run.disabled, timeout=400)
-    study = session.study
+    session.sensitivity.run.value = True  # the button's callback
+    wait_for(session, lambda: session.state.study is not None and not sp.run.disabled, timeout=400)
+    study = session.state.study
     assert study is not None and study.vessel == "naval_vessel" and study.runs == 2 * (1 + 27 * 2)
-    progress = session.study_progress
+    progress = session.state.study_progress
     assert progress and progress[-1] == 1.0 and progress == sorted(progress)
     assert not sp.progress.visible and not sp.run.disabled and sp.cancel.disabled
     top = panel.ranked(study, "step")[0]
     assert sp.bars[0].visible and sp.bars[0].label == f"1. {top.parameter}"
-    runs = session.runs_done
+    runs = session.state.runs_done
     sp.bars[0].value = sp.bars[0].options[1]  # as the user clicking the +50 % bar of the top parameter
-    wait_for(session, lambda: session.runs_done > runs)
-    assert dict(session.settings.edits) == {top.parameter: dict(session.settings.edits)[top.parameter]}
-    assert dict(session.settings.edits)[top.parameter].percent == 50.0
-    assert session.settings.kind == "step" and session.settings.angle_deg == 10.0
+    wait_for(session, lambda: session.state.runs_done > runs)
+    assert dict(session.state.settings.edits) == {
+        top.parameter: dict(session.state.settings.edits)[top.parameter]
+    }
+    assert dict(session.state.settings.edits)[top.parameter].percent == 50.0
+    assert session.state.settings.kind == "step" and session.state.settings.angle_deg == 10.0
     assert session.params.percent.value == 50.0
-    assert any(t == "What-if loaded" for t, _ in session.notifications)
+    assert any(t == "What-if loaded" for t, _ in session.notices.notifications)

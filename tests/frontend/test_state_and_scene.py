@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from frontend import scene
-from frontend.panels import plots
+from frontend.figures import timeseries as plots
 from frontend.state import ParameterEdit, Settings, SettingsError, overrides, parse_series, to_request
 
 

@@ -163,17 +163,19 @@ def set_playing(page: Page, session: Session, playing: bool) -> None:
     deadline = time.monotonic() + TIMEOUT_MS / 1e3
     while True:
         shown = button.inner_text().strip()
-        if shown == want and session.playback.playing == playing:
+        if shown == want and session.state.playback.playing == playing:
             return
         assert time.monotonic() < deadline, f"playback not {'playing' if playing else 'paused'}: {shown}"
-        if shown != want and session.playback.playing != playing:
+        if shown != want and session.state.playback.playing != playing:
             button.click()
             # the server's answer (a new label), or the run ending meanwhile: either way, look again
             with contextlib.suppress(AssertionError):
                 expect(button).not_to_have_text(shown, timeout=10_000)
         else:  # the label is still on its way to the browser: wait for it to match the session
             with contextlib.suppress(AssertionError):
-                expect(button).to_have_text("Pause" if session.playback.playing else "Play", timeout=2_000)
+                expect(button).to_have_text(
+                    "Pause" if session.state.playback.playing else "Play", timeout=2_000
+                )
 
 
 def wait_canvas_still(page: Page) -> None:
@@ -214,7 +216,7 @@ def shot(page: Page, name: str) -> Path:
 
 
 def heading_at(session: Session, t: float) -> float:
-    run = session.current_run
+    run = session.state.current_run
     assert run is not None
     return float(np.interp(t, run.time_s, run.series["heading_deg"]))
 
@@ -224,22 +226,22 @@ def timed_rudder_changes(page: Page, session: Session, angles: tuple[float, ...]
     new run's status text (LATENCY_PROBE must be installed). Checks that each run has the new command."""
     out = []
     for angle in angles:
-        n = session.runs_done + 1
+        n = session.state.runs_done + 1
         page.evaluate(f"window.__lat.target = 'Run {n}:'")
         set_number(page, "δ step (deg, + port)", angle)
         wait_run(page, n)
         page.wait_for_function("window.__lat.target === null")
         out.append(page.evaluate("window.__lat.results[window.__lat.results.length - 1]"))
-        assert session.current is not None
-        assert session.current.series.rudder_command_deg[-1] == pytest.approx(angle)
+        assert session.state.current is not None
+        assert session.state.current.series.rudder_command_deg[-1] == pytest.approx(angle)
     return out
 
 
 def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     page, session = open_tab(browser, dashboard)
     shot(page, "01_loaded_naval_step10")
-    assert session.current is not None and session.current.status == "ok"
-    r10 = session.current.series.yaw_rate_deg_s[-1]  # type: ignore[union-attr]
+    assert session.state.current is not None and session.state.current.status == "ok"
+    r10 = session.state.current.series.yaw_rate_deg_s[-1]  # type: ignore[union-attr]
     psi10 = heading_at(session, 60.0)
 
     # the rudder angle through the GUI, several times. Latency is timed in the page's own clock, from the
@@ -251,41 +253,41 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     print(
         f"control change -> updated plots in the browser (SwiftShader, playback running): median "
         f"{statistics.median(latencies):.0f} ms (runs: {', '.join(f'{x:.0f}' for x in latencies)} ms); "
-        f"server side (request -> plots assigned): {session.last_latency_ms:.0f} ms"
+        f"server side (request -> plots assigned): {session.state.last_latency_ms:.0f} ms"
     )
     # the same with playback paused: the view stays at its instant and shows the new run there, and the
     # software renderer is not busy with frames (the share of the latency above that SwiftShader costs)
     set_playing(page, session, False)
     paused = timed_rudder_changes(page, session, (20, 25, 20, 25))
-    assert not session.playback.playing and session.playback.time_s > 0.0
+    assert not session.state.playback.playing and session.state.playback.time_s > 0.0
     print(
         f"control change -> updated plots in the browser, playback paused: median "
         f"{statistics.median(paused):.0f} ms (runs: {', '.join(f'{x:.0f}' for x in paused)} ms)"
     )
     set_playing(page, session, True)
-    n = session.runs_done
-    assert session.current is not None
-    r25 = session.current.series.yaw_rate_deg_s[-1]
+    n = session.state.runs_done
+    assert session.state.current is not None
+    r25 = session.state.current.series.yaw_rate_deg_s[-1]
     assert r25 < r10 < 0  # the plots' data: a faster port turn
     assert session.plots.uplots["yaw_rate"].data[1][-1] == pytest.approx(r25)
 
     # playback: scene updates per second from the server while the run plays (printed, not asserted),
     # counted over up to 2 s of playing: the window ends early if the run reaches its end meanwhile
-    f0, t0 = session.frames, time.perf_counter()
-    while session.playback.playing and time.perf_counter() - t0 < 2.0:
+    f0, t0 = session.player.frames, time.perf_counter()
+    while session.state.playback.playing and time.perf_counter() - t0 < 2.0:
         time.sleep(0.05)
-    rate = (session.frames - f0) / (time.perf_counter() - t0)
+    rate = (session.player.frames - f0) / (time.perf_counter() - t0)
     print(f"playback: {rate:.1f} scene updates per second from the server")
 
     # pin the run as the baseline, change the command: the plots carry both. The click's callback runs on
     # the server's thread pool, so wait for the baseline before the next change could overtake it.
-    pinned = session.current_run
+    pinned = session.state.current_run
     page.get_by_role("button", name="Pin as baseline").click()
-    wait_until("the run pinned as the baseline", lambda: session.baseline is pinned)
+    wait_until("the run pinned as the baseline", lambda: session.state.baseline is pinned)
     n += 1
     set_number(page, "δ step (deg, + port)", 10)
     wait_run(page, n)
-    assert session.baseline is not None
+    assert session.state.baseline is not None
     heel = session.plots.uplots["heel"].data
     assert np.isfinite(heel[2]).sum() > 100  # the baseline series
     assert not np.allclose(heel[1], heel[2], equal_nan=True)
@@ -298,8 +300,8 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     set_playing(page, session, False)
     set_number(page, "Time (s)", 60)
     wait_text(page, "t = 60.0 s")
-    wait_until("the playback at 60 s", lambda: session.playback.time_s == pytest.approx(60.0))
-    run = session.current_run
+    wait_until("the playback at 60 s", lambda: session.state.playback.time_s == pytest.approx(60.0))
+    run = session.state.current_run
     assert run is not None
     expected_pos, expected_q = pose(
         float(np.interp(60, run.time_s, run.series["north_m"])),
@@ -319,8 +321,8 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     # the vessel through the GUI
     choose_vessel(page, "container_rpmm")
     wait_text(page, "container_rpmm, step")
-    assert session.current is not None and session.current.vessel == "container_rpmm"
-    assert session.detail is not None and session.detail.length_m == pytest.approx(230.66)
+    assert session.state.current is not None and session.state.current.vessel == "container_rpmm"
+    assert session.state.detail is not None and session.state.detail.length_m == pytest.approx(230.66)
     page.get_by_text("Plots", exact=True).click()
     wait_uplots(page)  # uPlot has painted before the screenshot
     shot(page, "03_container_plots")
@@ -334,9 +336,9 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     wait_text(page, "Switch heading")
     page.get_by_role("button", name="Run manoeuvre").click()
     wait_text(page, "overshoot 1")
-    resp = session.manoeuvre
+    resp = session.state.manoeuvre
     assert resp is not None and resp.kind == "zigzag" and resp.vessel == "container_rpmm"
-    assert session.current_run is not None and session.current_run.time_s[-1] == pytest.approx(
+    assert session.state.current_run is not None and session.state.current_run.time_s[-1] == pytest.approx(
         resp.time_s[-1]
     )
     wait_plotly(page, "Zig-zag: heading, rudder, overshoots")
@@ -344,12 +346,12 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     choose(page, "Manoeuvre", "Turning circle")
     page.get_by_role("button", name="Run manoeuvre").click()
     wait_text(page, "tactical diameter")
-    assert session.manoeuvre is not None and session.manoeuvre.kind == "turning_circle"
+    assert session.state.manoeuvre is not None and session.state.manoeuvre.kind == "turning_circle"
     wait_plotly(page, "Turning circle (execute frame)")
     shot(page, "08_container_turning_circle")
     page.get_by_role("button", name="Standard report (IMO)").click()
     wait_text(page, "Standard manoeuvres")
-    assert session.report is not None and len(session.report.criteria) == 6
+    assert session.state.report is not None and len(session.state.report.criteria) == 6
     page.get_by_text("Standard manoeuvres", exact=False).first.scroll_into_view_if_needed()
     shot(page, "09_container_imo_report")
 
@@ -360,32 +362,34 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     page.get_by_text("Sensitivity", exact=True).click()
     page.get_by_role("button", name="Run study").click()
     wait_text(page, "runs of 150 s")
-    study = session.study
-    assert study is not None and study.vessel == "naval_vessel" and session.study_progress[-1] == 1.0
+    study = session.state.study
+    assert study is not None and study.vessel == "naval_vessel" and session.state.study_progress[-1] == 1.0
     top = sorted((r for r in study.summary if r.test == "step"), key=lambda r: r.rank)[0]
     wait_plotly(page, "J_roll (%)")
     shot(page, "10_naval_sensitivity")
-    runs_before = session.runs_done
+    runs_before = session.state.runs_done
     page.get_by_role("button", name=re.compile(r"^\+50%")).first.click()
     wait_text(page, f"{top.parameter} +50%")
-    assert session.runs_done > runs_before
-    assert dict(session.settings.edits)[top.parameter].percent == 50.0
+    assert session.state.runs_done > runs_before
+    assert dict(session.state.settings.edits)[top.parameter].percent == 50.0
     page.close()
 
 
 def test_two_tabs_are_independent(browser: object, dashboard: Dashboard) -> None:
     page_a, a = open_tab(browser, dashboard)
     page_b, b = open_tab(browser, dashboard)
-    runs_b, angle_b = b.runs_done, b.settings.angle_deg
+    runs_b, angle_b = b.state.runs_done, b.state.settings.angle_deg
     status_b = b.status.content
-    n = a.runs_done + 1
+    n = a.state.runs_done + 1
     set_number(page_a, "δ step (deg, + port)", -20)
     wait_run(page_a, n)
     wait_text(page_a, "step -20°")
-    assert a.settings.angle_deg == -20
-    assert b.runs_done == runs_b and b.settings.angle_deg == angle_b and b.status.content == status_b
+    assert a.state.settings.angle_deg == -20
+    assert (
+        b.state.runs_done == runs_b and b.state.settings.angle_deg == angle_b and b.status.content == status_b
+    )
     assert page_b.locator("text=step -20°").count() == 0
-    assert b.current is not None and b.current.series.rudder_command_deg[-1] == angle_b
+    assert b.state.current is not None and b.state.current.series.rudder_command_deg[-1] == angle_b
     shot(page_a, "05_tab_a_step_minus20")
     shot(page_b, "06_tab_b_unchanged")
     page_a.close()

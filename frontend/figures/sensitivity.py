@@ -1,0 +1,116 @@
+"""Sensitivity panel (P&B section 8.2): run the study as a job with a progress bar and a cancel button;
+a bar chart of J_roll and J_steering per parameter; clickable bars that load one parameter change, under the
+study's test, as the current what-if run.
+
+viser 1.1.1's Plotly handle sends no click events to Python, so the chart is drawn twice: a Plotly figure to
+read, and beside it, for the most influential parameters, one row of buttons per parameter (one per change,
+labelled with its J) to click. Pure functions (tested without a browser); ``frontend.panels.sensitivity``
+shows them.
+"""
+
+from __future__ import annotations
+
+import plotly.graph_objects as go
+
+from frontend.figures.timeseries import COLORS
+from shared_models.sensitivity import (
+    SensitivityResponse,
+    SensitivityRow,
+    SensitivitySummaryRow,
+)
+
+TESTS = {"step": "10° port step (test 1)", "chirp": "5° chirp, period 10 → 6 s (test 2)"}
+LABEL_TESTS = {v: k for k, v in TESTS.items()}
+BAR_ROWS = 8  # parameters with clickable bars
+CHART_ROWS = 15  # parameters in the chart
+
+
+def ranked(resp: SensitivityResponse, test: str) -> list[SensitivitySummaryRow]:
+    return sorted((r for r in resp.summary if r.test == test), key=lambda r: r.rank)
+
+
+def row_for(resp: SensitivityResponse, test: str, parameter: str, change: float) -> SensitivityRow | None:
+    return next(
+        (
+            r
+            for r in resp.rows
+            if r.test == test and r.parameter == parameter and abs(r.change_percent - change) < 1e-9
+        ),
+        None,
+    )
+
+
+def _largest_column(row: SensitivitySummaryRow) -> tuple[float | None, float | None]:
+    """(J_roll, J_steering) of the largest |change| (the first column), the larger sign of each."""
+    if not row.columns:
+        return None, None
+    c = row.columns[0]
+    return c.J_roll_percent, c.J_steering_percent
+
+
+def figure(resp: SensitivityResponse, test: str) -> go.Figure:
+    """Horizontal bars of J_roll and J_steering at the largest |change|, most influential at the top."""
+    rows = ranked(resp, test)[:CHART_ROWS]
+    names = [r.parameter for r in rows][::-1]
+    roll = [_largest_column(r)[0] for r in rows][::-1]
+    steer = [_largest_column(r)[1] for r in rows][::-1]
+    m = rows[0].columns[0].change_percent if rows and rows[0].columns else 0.0
+    fig = go.Figure()
+    fig.add_trace(go.Bar(y=names, x=roll, orientation="h", name="J_roll (%)", marker={"color": COLORS[0]}))
+    fig.add_trace(
+        go.Bar(y=names, x=steer, orientation="h", name="J_steering (%)", marker={"color": "#2ca02c"})
+    )
+    fig.update_layout(
+        title=f"{TESTS.get(test, test)}: ±{m:g} %, the larger sign",
+        barmode="group",
+        height=120 + 26 * max(len(rows), 1),
+        margin={"l": 90, "r": 10, "t": 40, "b": 40},
+        xaxis_title="J (%)",
+        legend={"orientation": "h", "y": -0.12},
+    )
+    return fig
+
+
+def bar_label(row: SensitivityRow | None) -> str:
+    if row is None:
+        return "–"
+    sign = f"{row.change_percent:+g}%"
+    if row.J_roll_percent is None or row.J_steering_percent is None:
+        return f"{sign}: diverged"
+    return f"{sign}: {row.J_roll_percent:.1f} / {row.J_steering_percent:.1f}"
+
+
+def table_markdown(resp: SensitivityResponse, test: str, n: int = 12) -> str:
+    """The Tables 1-2 layout: per |change| the larger sign of J_roll and J_steering, then both signs."""
+    rows = ranked(resp, test)[:n]
+    if not rows:
+        return "_No rows._"
+    mags = [c.change_percent for c in rows[0].columns]
+    head = "| # | parameter | " + " | ".join(f"J_roll ±{m:g} | J_steer ±{m:g}" for m in mags) + " |"
+    sep = "| --- | --- | " + " | ".join("--- | ---" for _ in mags) + " |"
+
+    def f(x: float | None) -> str:
+        return "div." if x is None else f"{x:.2f}"
+
+    lines = [
+        f"**{resp.vessel}** at {resp.speed_m_s:.2f} m/s, {resp.runs} runs of {resp.duration_s:g} s "
+        f"in {resp.compute_ms:.0f} ms — {TESTS.get(test, test)}",
+        "",
+        head,
+        sep,
+    ]
+    for r in rows:
+        cells = " | ".join(f"{f(c.J_roll_percent)} | {f(c.J_steering_percent)}" for c in r.columns)
+        lines.append(f"| {r.rank} | {md(r.parameter)} | {cells} |")
+    lines += ["", "Click a bar below to load that change as the what-if run (Run tab)."]
+    return "\n".join(lines)
+
+
+def md(text: str) -> str:
+    """``text`` inside a Markdown table cell: its pipes (N_|u|r) escaped."""
+    return text.replace("|", "\\|")
+
+
+def bar_layout(resp: SensitivityResponse, test: str, rows: int = BAR_ROWS) -> list[tuple[str, list[float]]]:
+    """(parameter, changes) of each clickable bar row: the ``rows`` most influential parameters."""
+    return [(r.parameter, list(resp.changes_percent)) for r in ranked(resp, test)[:rows]]

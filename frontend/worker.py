@@ -1,0 +1,242 @@
+"""The worker: calls the backend, writes the answers into the :class:`~frontend.state.SessionState` and
+announces them (:class:`~frontend.state.Events`). It never touches a GUI handle: drawing is the panels'.
+
+Responsiveness: a run request only replaces the one waiting in a one-slot queue (a stale request is
+replaced, never run); one thread takes it after a short debounce, asks the backend and writes the state.
+A manoeuvre, the report and a sensitivity study each run on a thread of their own, one at a time.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import queue
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import replace
+
+from frontend.client import ApiError, RudderLabClient
+from frontend.notices import Notices
+from frontend.state import Events, SessionState, Settings, run_from, to_request
+from shared_models.linearization import LinearizationRequest
+from shared_models.manoeuvres import ManoeuvreRequest, ReportRequest
+from shared_models.sensitivity import SensitivityJob, SensitivityRequest
+
+DEBOUNCE_S = 0.05  # coalesce a burst of slider updates (the browser sends one per ~50 ms)
+RETRY_S = 2.0
+POLL_S = 0.2  # a sensitivity job's progress
+
+
+class Worker:
+    def __init__(
+        self,
+        api: RudderLabClient,
+        state: SessionState,
+        events: Events,
+        notices: Notices,
+        name: str = "rudderlab",
+    ) -> None:
+        self.api = api
+        self.state = state
+        self.events = events
+        self.notices = notices
+        self.name = name
+        self.want_linear = False  # also run the linear model (the overlay)
+        self._queue: queue.Queue[tuple[Settings, float]] = queue.Queue(maxsize=1)
+        self._closed = threading.Event()
+        self._manoeuvre_busy = threading.Lock()
+        self._study_busy = threading.Lock()
+        self._thread = threading.Thread(target=self._work, name=f"{name}-worker", daemon=True)
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def close(self) -> None:
+        self._closed.set()
+
+    # --- the Run tab's simulation ----------------------------------------------------------------------
+
+    def request_run(self, settings: Settings) -> None:
+        """Queue ``settings``, replacing a request not yet started."""
+        item = (settings, time.perf_counter())
+        while True:
+            try:
+                self._queue.put_nowait(item)
+                return
+            except queue.Full:
+                with contextlib.suppress(queue.Empty):
+                    self._queue.get_nowait()
+
+    def _work(self) -> None:
+        while not self._closed.is_set():
+            try:
+                settings, t_request = self._queue.get(timeout=0.5)
+            except queue.Empty:
+                continue
+            self._closed.wait(DEBOUNCE_S)
+            with contextlib.suppress(queue.Empty):  # a newer change came during the debounce: run that one
+                settings, t_request = self._queue.get_nowait()
+            try:
+                self._run(settings, t_request)
+            except ApiError as err:
+                if err.status is None:
+                    self._unreachable(settings, str(err))
+                else:
+                    self.notices.failed(err)
+            except Exception as err:  # the dashboard must never die with a tab open
+                self.notices.failed(err)
+            self.events.notify()
+
+    def _unreachable(self, settings: Settings, message: str) -> None:
+        self.notices.error(
+            "Backend unreachable", f"{message}. Retrying every {RETRY_S:g} s; your last change is kept."
+        )
+        while not self._closed.is_set() and self._queue.empty():
+            if self.api.health():
+                self.notices.clear_error()
+                self.notices.info("Backend is back", "Re-running your last change.", auto_close_seconds=3)
+                self.request_run(settings)
+                return
+            self._closed.wait(RETRY_S)
+
+    def _load_vessel(self, settings: Settings) -> Settings:
+        """The vessel's detail into the state; the settings for it (its own speed, steering machine and
+        parameters: a change of another ship's coefficient means nothing here)."""
+        detail = self.api.vessel(settings.vessel)
+        settings = Settings(
+            vessel=settings.vessel,
+            duration_s=settings.duration_s,
+            kind=settings.kind,
+            angle_deg=settings.angle_deg,
+        )
+        with self.state.lock:
+            self.state.detail = detail
+            self.state.baseline = None
+            self.state.settings = settings
+        self.events.emit("vessel", detail)
+        return settings
+
+    def _run(self, settings: Settings, t_request: float) -> None:
+        st = self.state
+        self.events.emit("simulating")
+        if st.detail is None or settings.vessel != st.detail.id:
+            settings = self._load_vessel(settings)
+        request = to_request(settings)
+        result = self.api.simulate(request)
+        linear_result = None
+        if self.want_linear:
+            linear_result = self.api.simulate(to_request(settings, model="linear"))
+        lin_key = (settings.vessel, settings.speed_m_s, settings.edits)
+        linearization = st.linearization
+        if lin_key != st.lin_key:
+            linearization = self.api.linearize(
+                LinearizationRequest(
+                    vessel=settings.vessel,
+                    speed_m_s=settings.speed_m_s,
+                    parameters=request.parameters,
+                    parameter_scale=request.parameter_scale,
+                )
+            )
+        if not self._queue.empty():
+            return  # a newer change is waiting: do not show this stale result
+        current = run_from(result.time_s, result.series.model_dump())
+        with st.lock:
+            st.settings = settings
+            st.current = result
+            st.current_run = current
+            st.linear_run = (
+                run_from(linear_result.time_s, linear_result.series.model_dump()) if linear_result else None
+            )
+            st.linearization = linearization
+            st.lin_key = lin_key
+            # a playing view starts the new run from the beginning; a paused one stays at its instant, so
+            # a what-if change shows the new state there at once
+            pb = st.playback
+            pb.time_s = 0.0 if pb.playing else min(pb.time_s, current.end_s)
+            st.runs_done += 1
+            st.last_latency_ms = 1e3 * (time.perf_counter() - t_request)
+        self.notices.clear_error()
+        self.events.emit("run")
+
+    # --- manoeuvres ------------------------------------------------------------------------------------
+
+    def manoeuvre(self, request: Callable[[], ManoeuvreRequest | ReportRequest], what: str) -> bool:
+        """Run a manoeuvre, or the report (``what``), off the caller's thread; False (ignored) while one
+        runs. ``request`` is built on that thread, so a bad control value is reported like a refusal."""
+        if not self._manoeuvre_busy.acquire(blocking=False):
+            return False
+        threading.Thread(
+            target=self._manoeuvre, args=(request, what), name=f"{self.name}-manoeuvre", daemon=True
+        ).start()
+        return True
+
+    def _manoeuvre(self, request: Callable[[], ManoeuvreRequest | ReportRequest], what: str) -> None:
+        try:
+            self.events.emit("manoeuvre_started", what)
+            req = request()
+            if isinstance(req, ReportRequest):
+                rep = self.api.report(req)
+                self.state.report = rep
+                self.events.emit("report", rep)
+            else:
+                resp = self.api.manoeuvre(req)
+                self.state.manoeuvre = resp
+                self.events.emit("manoeuvre", resp)
+            self.notices.clear_error()
+        except Exception as err:
+            self.events.emit("manoeuvre_failed", self.notices.failed(err, refused="The manoeuvre failed"))
+        finally:
+            self._manoeuvre_busy.release()
+            self.events.emit("manoeuvre_done")
+
+    # --- sensitivity -----------------------------------------------------------------------------------
+
+    def study(self, request: Callable[[], SensitivityRequest]) -> bool:
+        """Run a sensitivity study as a job, its progress announced; False (ignored) while one runs."""
+        if not self._study_busy.acquire(blocking=False):
+            return False
+        threading.Thread(target=self._study, args=(request,), name=f"{self.name}-study", daemon=True).start()
+        return True
+
+    def cancel_study(self) -> None:
+        job = self.state.study_job
+        if job is not None:
+            with contextlib.suppress(ApiError):
+                self.api.cancel_sensitivity(job)
+
+    def _study(self, request: Callable[[], SensitivityRequest]) -> None:
+        st = self.state
+        try:
+            req = request()
+            st.study_progress = []
+            self.events.emit("study_started")
+            answer = self.api.sensitivity(req)
+            while isinstance(answer, SensitivityJob) and answer.status in ("queued", "running"):
+                st.study_job = answer.job_id
+                st.study_progress.append(answer.progress)
+                self.events.emit("study_progress", answer)
+                self._closed.wait(POLL_S)
+                answer = self.api.sensitivity_job(answer.job_id, rows_from=answer.rows_total)
+            if isinstance(answer, SensitivityJob):  # finished: fetch every row once
+                answer = self.api.sensitivity_job(answer.job_id)
+                st.study_progress.append(answer.progress)
+                if answer.status != "done":
+                    self.events.emit(
+                        "study_failed",
+                        f"Study {answer.status}" + (f": {answer.message}" if answer.message else ""),
+                    )
+                    return
+            st.study = answer  # before the bars appear, so a click at once finds them
+            self.events.emit("study", answer)
+        except Exception as err:
+            self.events.emit("study_failed", self.notices.failed(err, refused="The study failed"))
+        finally:
+            st.study_job = None
+            self._study_busy.release()
+            self.events.emit("study_done")
+
+    def load(self, settings: Settings) -> None:
+        """Make ``settings`` the Run tab's (a what-if from elsewhere) and run them."""
+        with self.state.lock:
+            self.state.settings = replace(settings)
+        self.request_run(settings)
