@@ -103,7 +103,7 @@ class Session:
     def _set_status(self, text: str) -> None:
         self.status.content = text
 
-    def _on_vessel(self, detail: VesselDetail) -> None:
+    def _on_vessel(self, detail: VesselDetail, _: Settings) -> None:
         # lengths only (the hull's L_pp, B, T and the rudders' l_x, l_y): a model's prime quantities of the
         # same name (Son & Nomoto's added-mass lever l_x) are not positions
         particulars = {p.name: p.value for p in detail.parameters if p.unit == "m"}

@@ -100,20 +100,23 @@ class Worker:
             self._closed.wait(RETRY_S)
 
     def _load_vessel(self, settings: Settings) -> Settings:
-        """The vessel's detail into the state; the settings for it (its own speed, steering machine and
-        parameters: a change of another ship's coefficient means nothing here)."""
+        """The vessel's detail into the state; the settings for it: the same command, the vessel's own
+        speed, steering machine and parameters (a change of another ship's coefficient means nothing here).
+        The "vessel" announcement makes the controls show exactly these settings."""
         detail = self.api.vessel(settings.vessel)
-        settings = Settings(
-            vessel=settings.vessel,
-            duration_s=settings.duration_s,
-            kind=settings.kind,
-            angle_deg=settings.angle_deg,
+        settings = replace(
+            settings,
+            speed_m_s=None,
+            max_angle_deg=None,
+            max_rate_deg_s=None,
+            time_constant_s=None,
+            edits=(),
         )
         with self.state.lock:
             self.state.detail = detail
             self.state.baseline = None
             self.state.settings = settings
-        self.events.emit("vessel", detail)
+        self.events.emit("vessel", detail, settings)
         return settings
 
     def _run(self, settings: Settings, t_request: float) -> None:

@@ -5,7 +5,7 @@ controls show the settings of the run the worker makes (:meth:`Controls.show_set
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import viser
 
@@ -124,8 +124,9 @@ class Controls:
         out["rudder.heading_deg"] = self.heading.label
         return out
 
-    def show_vessel(self, detail: VesselDetail) -> None:
-        """The vessel's description, speed range and steering machine."""
+    def show_vessel(self, detail: VesselDetail, settings: Settings) -> None:
+        """The vessel's description, speed range and steering machine; the settings it runs."""
+        self.show_settings(settings)
         u = detail.nominal_speed_m_s
         with quietly():
             self.vessel.value = detail.id
@@ -141,14 +142,20 @@ class Controls:
         self.clear_pin.disabled = True
 
     def show_settings(self, s: Settings) -> None:
-        """The command fields from ``s`` (a what-if loaded from elsewhere)."""
+        """Every command field from ``s`` (the settings of a vessel switch, a what-if from elsewhere), so
+        the controls show what runs."""
         with quietly():
             self.kind.value = s.kind
             self.angle.value = s.angle_deg
             self.start.value = s.start_s
             self.duration.value = s.duration_s
+            self.period.value = s.period_s
+            self.bias.value = s.bias_deg
             self.period_start.value = s.period_start_s
             self.period_end.value = s.period_end_s
+            self.heading.value = s.heading_deg
+            self.first.value = s.first
+            self.series.value = s.series_text
             self.show_fields_for(s.kind)
 
 
@@ -239,7 +246,8 @@ def _wire(ctx: Context, c: Controls) -> None:
     def _(_: viser.GuiEvent) -> None:
         if is_quiet():
             return
-        worker.request_run(Settings(vessel=c.vessel.value))
+        # the command the controls show, on the new ship (the worker resets what belongs to a vessel)
+        worker.request_run(replace(read(ctx, c), vessel=c.vessel.value))
 
     @c.pin.on_click
     def _(_: viser.GuiEvent) -> None:

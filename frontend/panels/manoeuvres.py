@@ -121,7 +121,7 @@ def build(
             )
         m.show(resp)
 
-    def on_vessel(detail: VesselDetail) -> None:
+    def on_vessel(detail: VesselDetail, _: Settings) -> None:
         m.show_fields_for(m.selected_kind(), detail.steering.max_angle_deg)
 
     events.on("manoeuvre_started", lambda what: m.busy(True, what))

@@ -67,7 +67,7 @@ class ParameterPanel:
     def selected(self) -> ParameterInfo:
         return self.params[self.by_label[self.choice.value]]
 
-    def show_vessel(self, detail: VesselDetail) -> None:
+    def show_vessel(self, detail: VesselDetail, _: Settings) -> None:
         with quietly():
             self.load(detail.parameters)
             self.absolute.value = self.selected().value
