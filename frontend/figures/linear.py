@@ -25,12 +25,51 @@ def _c(z: list[float]) -> str:
     return f"{re:.4g}" if abs(im) < 1e-12 else f"{re:.4g} {'+' if im >= 0 else '−'} {abs(im):.4g}j"
 
 
+ROLL_STATES = ("p", "phi")
+METHODS = {
+    "numeric": "numeric Jacobian of the nonlinear model",
+    "analytic": "the source's own analytic linear model",
+}
+
+
+def unstable_modes(lin: LinearizationResponse) -> list[tuple[complex, str]]:
+    """Each eigenvalue with a positive real part and the motion it lives in: "roll" if its roll states
+    (p, φ) carry most of its participation, else "yaw" (sway-yaw, or a Nomoto model's yaw states).
+
+    Participation factors p_ki = |l_ik r_ki| (right eigenvector r_i, left l_i, l_i r_i = 1) do not depend
+    on the states' units, unlike the eigenvector's own entries (m/s beside rad). ψ's integrator is left out,
+    as in ``eigenvalues``."""
+    keep = [i for i, name in enumerate(lin.states) if name != "psi"]
+    A = np.asarray(lin.A, dtype=float)[np.ix_(keep, keep)]
+    names = [lin.states[i] for i in keep]
+    values, right = np.linalg.eig(A)
+    left = np.linalg.inv(right)  # rows: left eigenvectors, scaled so that l_i r_i = 1
+    participation = np.abs(right * left.T)  # [state k, mode i]
+    roll = [k for k, name in enumerate(names) if name in ROLL_STATES]
+    out = []
+    for i, lam in enumerate(values):
+        if lam.real <= 0:
+            continue
+        share = participation[roll, i].sum() / participation[:, i].sum() if roll else 0.0
+        out.append((complex(lam), "roll" if share > 0.5 else "yaw"))
+    return out
+
+
 def summary(lin: LinearizationResponse) -> str:
     lines = [f"**Linear model about straight running at {lin.speed_m_s:.2f} m/s** ({lin.method})", ""]
     lines.append("Eigenvalues (1/s): " + ", ".join(_c(e) for e in lin.eigenvalues))
-    unstable = [e for e in lin.eigenvalues if e[0] > 0]
-    if unstable:
-        lines.append(f"  \n⚠ unstable mode(s): {', '.join(_c(e) for e in unstable)} (course unstable)")
+    for lam, mode in unstable_modes(lin):
+        z = _c([lam.real, lam.imag])
+        if mode == "roll":
+            lines.append(
+                f"  \n⚠ **roll unstable**: eigenvalue {z} lives in roll (p, φ): the ship heels over by "
+                "itself (a negative GM: loll or capsize), whatever the rudder does"
+            )
+        else:
+            lines.append(
+                f"  \n⚠ **course unstable**: eigenvalue {z} lives in yaw (sway-yaw): straight running needs "
+                "the rudder (the spiral test shows a loop)"
+            )
     if lin.roll_mode is not None:
         rm = lin.roll_mode
         t0 = f"{rm.period_formula_s:.2f} s" if rm.period_formula_s is not None else "undefined (GM ≤ 0)"
@@ -61,9 +100,11 @@ def summary(lin: LinearizationResponse) -> str:
             "the ship first heels into the turn, then out of it."
         )
     if lin.comparison is not None:
+        c = lin.comparison
         lines.append(
-            f"  \n{lin.comparison.other_method} vs {lin.method}: max relative difference "
-            f"{lin.comparison.max_relative_difference:.2e}"
+            f"  \nA, B from the {METHODS[lin.method]} against {METHODS[c.other_method]}: relative "
+            f"difference (largest |Δ| of an entry / largest |{c.other_method}| entry, over A and B) = "
+            f"**{c.max_relative_difference:.2%}**"
         )
     return "\n".join(lines)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import httpx
 import pytest
 
+from frontend.figures import linear as linear_figures
 from frontend.session import Session
 from shared_models.linearization import LinearizationResponse
 from tests.frontend.test_session import session, wait_for
@@ -41,3 +42,22 @@ def test_vessel_switch_keeps_the_controls_and_the_run_in_agreement(session: Sess
     wait_for(session, lambda: st.runs_done > runs)
     agree()
     assert st.settings.heading_deg == 15.0
+
+
+def test_linear_summary_names_a_roll_instability_as_such(client: httpx.Client) -> None:
+    """A negative GM (loll) is a roll instability, not a course instability; a course-unstable ship's
+    positive eigenvalue lives in sway-yaw."""
+    loll = linear_figures.summary(linearize(client, {"vessel": "naval_vessel", "parameters": {"GM": -0.3}}))
+    assert "roll unstable" in loll and "course unstable" not in loll
+    container = linear_figures.summary(linearize(client, {"vessel": "container_rpmm"}))
+    assert "course unstable" in container and "roll unstable" not in container
+    stable = linear_figures.summary(linearize(client, {"vessel": "naval_vessel"}))
+    assert "unstable" not in stable
+
+
+def test_sensitivity_and_linear_texts_say_what_they_are(client: httpx.Client) -> None:
+    lin = linearize(client, {"vessel": "naval_vessel"})
+    text = linear_figures.summary(lin)
+    assert lin.comparison is not None
+    assert "numeric vs analytic" not in text and "analytic vs numeric" not in text
+    assert "Jacobian" in text and "relative difference" in text
