@@ -102,7 +102,11 @@ def table_markdown(resp: SensitivityResponse, test: str, n: int = 12) -> str:
     for r in rows:
         cells = " | ".join(f"{f(c.J_roll_percent)} | {f(c.J_steering_percent)}" for c in r.columns)
         lines.append(f"| {r.rank} | {md(r.parameter)} | {cells} |")
-    lines += ["", "Click a bar below to load that change as the what-if run (Run tab)."]
+    lines += [
+        "",
+        f"The chart is to read. To load a change as the what-if run (Run tab), click its button below: one "
+        f"row per parameter for the top {BAR_ROWS}, one button per change (J_roll / J_steering).",
+    ]
     return "\n".join(lines)
 
 

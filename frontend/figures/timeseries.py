@@ -52,10 +52,26 @@ def on_grid(run: Run | None, name: str, t: np.ndarray) -> np.ndarray:
     return np.interp(t, run.time_s, run.series[name], left=np.nan, right=np.nan)
 
 
+# The linear model holds the surge speed u constant: its speed hypot(u, v) only grows with v, an artefact a
+# student would read as a result, so its overlay is not drawn there.
+LINEAR_HELD = {"speed": "the linear model holds the surge speed u constant"}
+
+
+def overlays(key: str, baseline: Run | None, linear: Run | None) -> tuple[bool, bool]:
+    """Which overlays plot ``key`` draws: (baseline, linear). Only those get a legend entry."""
+    spec = next(p for p in PLOTS if p[0] == key)
+    first = spec[2][0][0]
+    return (
+        baseline is not None and first in baseline.series,
+        linear is not None and first in linear.series and key not in LINEAR_HELD,
+    )
+
+
 def plot_data(
     current: Run, baseline: Run | None, linear: Run | None, key: str, marker_time: float | None
 ) -> tuple[np.ndarray, ...]:
-    """(t, current series..., baseline, linear, marker) for plot ``key``, downsampled."""
+    """(t, current series..., [baseline], [linear], marker) for plot ``key``, downsampled; an overlay only
+    if drawn (:func:`overlays`), so the columns match :func:`series_for`."""
     spec = next(p for p in PLOTS if p[0] == key)
     k = stride(current.time_s.size)
     t = current.time_s[::k]
@@ -63,8 +79,11 @@ def plot_data(
     for name, _ in spec[2]:
         cols.append(current.series.get(name, np.full(current.time_s.size, np.nan))[::k])
     first = spec[2][0][0]
-    cols.append(on_grid(baseline, first, t))
-    cols.append(on_grid(linear, first, t))
+    show_baseline, show_linear = overlays(key, baseline, linear)
+    if show_baseline:
+        cols.append(on_grid(baseline, first, t))
+    if show_linear:
+        cols.append(on_grid(linear, first, t))
     marker = np.full(t.size, np.nan)
     if marker_time is not None and t.size:
         i = int(np.clip(np.searchsorted(t, marker_time), 0, t.size - 1))
@@ -90,7 +109,8 @@ def scales_for(data: tuple[np.ndarray, ...]) -> dict[str, up.Scale]:
     return {"x": up.Scale(time=False, auto=False, range=x), "y": up.Scale(auto=False, range=y_range(data))}
 
 
-def series_for(key: str) -> tuple[up.Series, ...]:
+def series_for(key: str, baseline: bool = False, linear: bool = False) -> tuple[up.Series, ...]:
+    """The uPlot series of plot ``key``, with the overlays drawn (legends list only what is shown)."""
     spec = next(p for p in PLOTS if p[0] == key)
     out: list[up.Series] = [up.Series(label="t (s)")]
     for i, (_, label) in enumerate(spec[2]):
@@ -98,8 +118,10 @@ def series_for(key: str) -> tuple[up.Series, ...]:
         if i > 0:
             s["dash"] = (6, 4)
         out.append(s)
-    out.append(up.Series(label="baseline", stroke=BASELINE, width=1.5, dash=(4, 4)))
-    out.append(up.Series(label="linear", stroke=LINEAR, width=1.5, dash=(8, 3, 2, 3)))
+    if baseline:
+        out.append(up.Series(label="baseline", stroke=BASELINE, width=1.5, dash=(4, 4)))
+    if linear:
+        out.append(up.Series(label="linear", stroke=LINEAR, width=1.5, dash=(8, 3, 2, 3)))
     out.append(
         up.Series(label="now", stroke=MARKER, width=0, points={"show": True, "size": 9, "fill": MARKER})
     )

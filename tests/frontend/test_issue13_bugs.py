@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import httpx
+import numpy as np
 import pytest
 
 from frontend.figures import linear as linear_figures
@@ -53,6 +54,38 @@ def test_linear_summary_names_a_roll_instability_as_such(client: httpx.Client) -
     assert "course unstable" in container and "roll unstable" not in container
     stable = linear_figures.summary(linearize(client, {"vessel": "naval_vessel"}))
     assert "unstable" not in stable
+
+
+def test_linear_overlay_does_not_plot_the_held_speed_as_a_result(session: Session) -> None:
+    """The linear model holds u constant: its speed overlay (hypot(u, v) rising to 8.1 m/s) is not drawn,
+    and the plot says why."""
+    session.controls.angle.value = 20.0
+    session.controls.linear.value = True
+    wait_for(session, lambda: session.state.linear_run is not None and session.state.settings.angle_deg == 20)
+    speed = session.plots.uplots["speed"]
+    labels = [s.get("label") for s in speed.series]
+    assert "linear" not in labels
+    assert all(
+        not np.isfinite(col).any()
+        for col, s in zip(speed.data, speed.series, strict=True)
+        if s.get("label") == "linear"
+    )
+    note = session.plots.notes["speed"]
+    assert note.visible and "held constant" in note.content
+    heel = session.plots.uplots["heel"]  # the other plots keep the overlay
+    assert "linear" in [s.get("label") for s in heel.series]
+
+
+def test_legends_list_only_the_traces_shown(session: Session) -> None:
+    heel = session.plots.uplots["heel"]
+    labels = [s.get("label") for s in heel.series]
+    assert "baseline" not in labels and "linear" not in labels
+    assert len(heel.series) == len(heel.data)
+    session.controls.pin.value = True  # a click
+    wait_for(session, lambda: "baseline" in [s.get("label") for s in session.plots.uplots["heel"].series])
+    assert len(session.plots.uplots["heel"].series) == len(session.plots.uplots["heel"].data)
+    track = session.plots.track.figure
+    assert "linear" not in [tr.name for tr in track.data]
 
 
 def test_sensitivity_and_linear_texts_say_what_they_are(client: httpx.Client) -> None:

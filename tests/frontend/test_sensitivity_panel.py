@@ -46,6 +46,8 @@ def test_chart_and_table_follow_the_ranking(study: SensitivityResponse) -> None:
     assert roll.x[-1] == pytest.approx(ranked[0].columns[0].J_roll_percent)
     text = panel.table_markdown(study, "step")
     assert f"| 1 | {panel.md(ranked[0].parameter)} |" in text and "J_roll ±50" in text
+    # only the buttons below the chart are clickable, not its bars: the text says so
+    assert "Click a bar" not in text and "click its button below" in text
 
 
 def test_bar_labels_carry_each_runs_J(study: SensitivityResponse) -> None:

@@ -51,7 +51,7 @@ def session(api_url: str) -> Iterator[Session]:
 def test_first_run_fills_plots_scene_and_linear_panel(session: Session) -> None:
     assert session.state.current is not None and session.state.current.vessel == "naval_vessel"
     heel = session.plots.uplots["heel"].data
-    assert len(heel) == 5 and heel[0].size > 100 and np.nanmax(np.abs(heel[1])) > 1.0  # degrees of heel
+    assert len(heel) == 3 and heel[0].size > 100 and np.nanmax(np.abs(heel[1])) > 1.0  # t, φ, marker
     assert (
         session.state.linearization is not None
         and session.state.linearization.transfer_functions.roll.non_minimum_phase
@@ -104,7 +104,7 @@ def test_parameter_change_by_percent_and_reset(session: Session) -> None:
 def test_linear_overlay_and_bad_controls(session: Session) -> None:
     session.controls.linear.value = True
     wait_for(session, lambda: session.state.linear_run is not None)
-    lin = session.plots.uplots["heel"].data[3]
+    lin = session.plots.uplots["heel"].data[2]  # t, φ, linear, marker
     assert np.isfinite(lin).sum() > 100
     session.controls.kind.value = "timeseries"
     session.controls.series.value = "0 0; 5"

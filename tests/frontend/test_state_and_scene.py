@@ -98,9 +98,15 @@ def test_plot_data_with_overlays_and_marker() -> None:
     cur = plots.Run(t, {"heel_deg": np.sin(t), "speed_m_s": np.full(t.size, 8.0)})
     base = plots.Run(t[:500], {"heel_deg": np.cos(t[:500])})
     data = plots.plot_data(cur, base, None, "heel", 42.0)
-    tt, heel, b, lin, marker = data
+    tt, heel, b, marker = data  # no linear overlay: no column (and no legend entry) for it
+    assert [s["label"] for s in plots.series_for("heel", *plots.overlays("heel", base, None))] == [
+        "t (s)",
+        "φ",
+        "baseline",
+        "now",
+    ]
     assert tt.size <= plots.MAX_POINTS and heel.size == tt.size
-    assert np.all(np.isnan(lin)) and np.isfinite(b[tt < 49.9]).all() and np.isnan(b[tt > 50]).all()
+    assert np.isfinite(b[tt < 49.9]).all() and np.isnan(b[tt > 50]).all()
     assert np.count_nonzero(np.isfinite(marker)) == 1 and tt[np.isfinite(marker)][0] == pytest.approx(
         42, abs=0.2
     )
