@@ -112,13 +112,47 @@ def metrics_markdown(resp: ManoeuvreResponse) -> str:
     return "\n".join(lines)
 
 
+def side_values(rep: ReportResponse, name: str) -> dict[str, float]:
+    """Criterion ``name``'s value on each side, from the report's manoeuvres (its own criteria are each
+    on the worse side, without saying which)."""
+    return {
+        r.side: c.value for r in rep.manoeuvres for c in r.criteria if c.name == name and c.value is not None
+    }
+
+
+def worse_side(c: Criterion, sides: dict[str, float]) -> str:
+    """The side whose value the report's criterion ``c`` is: 'port', 'starboard' or 'both sides'."""
+    if c.value is None:
+        return ""
+    match = [side for side, v in sides.items() if math.isclose(v, c.value, rel_tol=1e-9, abs_tol=1e-12)]
+    return "both sides" if len(match) != 1 else match[0]
+
+
+def report_criteria_table(rep: ReportResponse) -> list[str]:
+    """The IMO verdicts with each side's value and, for a value that fails, the side that gave it."""
+    if not rep.criteria:
+        return []
+    rows = ["| IMO criterion | value (each side) | limit | |", "| --- | --- | --- | --- |"]
+    for c in rep.criteria:
+        sides = side_values(rep, c.name)
+        shown = ", ".join(f"{_f(sides[s], 2)} {c.unit} {s}" for s in ("port", "starboard") if s in sides)
+        verdict = {True: "✓ pass", False: "✗ **fail**", None: "– no value"}[c.passed]
+        side = worse_side(c, sides)
+        if c.passed is False and side:
+            verdict += f": {side}"
+        rows.append(
+            f"| {c.name} | {shown or _f(c.value, 2) + ' ' + c.unit} | {c.limit:.2f} {c.unit} | {verdict} |"
+        )
+    return rows
+
+
 def report_markdown(rep: ReportResponse) -> str:
     """The standard-manoeuvre report: the IMO verdicts, then one line per manoeuvre."""
     lines = [
         f"**Standard manoeuvres: {rep.vessel}** at {rep.speed_m_s:.2f} m/s, L = {rep.length_m:g} m, "
         f"L/V = {rep.l_over_v_s:.2f} s ({rep.compute_ms:.0f} ms)",
         "",
-        *criteria_table(rep.criteria),
+        *report_criteria_table(rep),
         "",
         "| manoeuvre | side | key values |",
         "| --- | --- | --- |",

@@ -54,8 +54,11 @@ class ManoeuvrePanel:
     def show(self, resp: ManoeuvreResponse) -> None:
         self.text.content = metrics_markdown(resp)
         self.plot.figure = figure(resp)
+        self.plot.visible = True
 
     def show_report(self, rep: ReportResponse) -> None:
+        """The report has no figure of its own: the previous manoeuvre's must not stand under it."""
+        self.plot.visible = False
         self.text.content = report_markdown(rep)
 
     def fields(self) -> dict[str, str]:

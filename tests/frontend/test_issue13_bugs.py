@@ -7,8 +7,10 @@ import numpy as np
 import pytest
 
 from frontend.figures import linear as linear_figures
+from frontend.figures import manoeuvres as manoeuvre_figures
 from frontend.session import Session
 from shared_models.linearization import LinearizationResponse
+from shared_models.manoeuvres import ReportResponse
 from tests.frontend.test_session import session, wait_for
 
 __all__ = ["session"]
@@ -86,6 +88,31 @@ def test_legends_list_only_the_traces_shown(session: Session) -> None:
     assert len(session.plots.uplots["heel"].series) == len(session.plots.uplots["heel"].data)
     track = session.plots.track.figure
     assert "linear" not in [tr.name for tr in track.data]
+
+
+def test_report_clears_the_previous_figure_and_names_the_failing_side(session: Session) -> None:
+    m = session.manoeuvres
+    m.kind.value = manoeuvre_figures.KIND_LABELS["zigzag"]
+    m.run.value = True
+    wait_for(session, lambda: session.state.manoeuvre is not None and not m.run.disabled)
+    assert m.plot.visible and len(m.plot.figure.data) > 0
+    session.controls.vessel.value = "container_rpmm"  # asymmetric: its propeller turns it to port
+    wait_for(
+        session,
+        lambda: session.state.current is not None and session.state.current.vessel == "container_rpmm",
+    )
+    m.report.value = True
+    wait_for(session, lambda: session.state.report is not None and not m.run.disabled)
+    assert not m.plot.visible  # no zig-zag figure under the report
+    rep: ReportResponse = session.state.report  # type: ignore[assignment]
+    failing = [c for c in rep.criteria if c.passed is False]
+    assert failing
+    for c in failing:
+        row = next(line for line in m.text.content.splitlines() if line.startswith(f"| {c.name} |"))
+        assert "port" in row or "starboard" in row or "both sides" in row
+    # the container's tactical diameter differs by side: the row gives each side's value
+    row = next(line for line in m.text.content.splitlines() if line.startswith("| tactical diameter |"))
+    assert "port" in row and "starboard" in row
 
 
 def test_sensitivity_and_linear_texts_say_what_they_are(client: httpx.Client) -> None:
