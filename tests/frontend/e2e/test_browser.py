@@ -73,6 +73,19 @@ UPLOTS_PAINTED = """() => {
 # a visible plotly figure whose text (title, legend, annotations) includes the argument
 PLOTLY_SHOWS = """(text) => [...document.querySelectorAll('.js-plotly-plot')].some(
   p => p.offsetParent !== null && p.querySelector('.main-svg') !== null && p.textContent.includes(text))"""
+# clicks the button labelled args[0] and resolves with the page-clock time (ms) until the page shows args[1]
+# (in its text or a visible plotly figure's): click -> result as the student sees it
+CLICK_TO_TEXT = """([button, text]) => new Promise(resolve => {
+  const shows = () => document.body.innerText.includes(text)
+    || [...document.querySelectorAll('.js-plotly-plot')]
+      .some(p => p.offsetParent !== null && p.textContent.includes(text));
+  const t0 = performance.now();
+  const obs = new MutationObserver(() => {
+    if (shows()) { obs.disconnect(); resolve(performance.now() - t0); }
+  });
+  obs.observe(document.body, {subtree: true, childList: true, characterData: true});
+  [...document.querySelectorAll('button')].find(b => b.textContent.trim() === button).click();
+})"""
 # resolves after the browser has produced two more frames: what is in the DOM now has been painted
 TWO_FRAMES = "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(() => r(true))))"
 
@@ -344,12 +357,17 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     wait_plotly(page, "Zig-zag: heading, rudder, overshoots")
     shot(page, "07_container_zigzag_10_10")
     choose(page, "Manoeuvre", "Turning circle")
-    page.get_by_role("button", name="Run manoeuvre").click()
+    turning_ms = page.evaluate(CLICK_TO_TEXT, ["Run manoeuvre", "Turning circle (execute frame)"])
     wait_text(page, "tactical diameter")
     assert session.state.manoeuvre is not None and session.state.manoeuvre.kind == "turning_circle"
     wait_plotly(page, "Turning circle (execute frame)")
     shot(page, "08_container_turning_circle")
-    page.get_by_role("button", name="Standard report (IMO)").click()
+    expect(page.get_by_role("button", name="Standard report (IMO)")).to_be_enabled()
+    report_ms = page.evaluate(CLICK_TO_TEXT, ["Standard report (IMO)", "Standard manoeuvres"])
+    print(
+        f"in the page: turning circle click -> its figure {turning_ms:.0f} ms; "
+        f"report click -> its table {report_ms:.0f} ms"
+    )
     wait_text(page, "Standard manoeuvres")
     assert session.state.report is not None and len(session.state.report.criteria) == 6
     page.get_by_text("Standard manoeuvres", exact=False).first.scroll_into_view_if_needed()
