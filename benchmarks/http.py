@@ -1,8 +1,9 @@
 """``python -m benchmarks.http``: the REST service's speed on loopback (starts its own uvicorn).
 
 Round trip of the 150 s P&B test-1 simulation at one client (median, p90, p99, max of ``--single``
-sequential requests on one connection), throughput with 8 concurrent clients, and a bounded load run (50
-concurrent clients for 30 s by default): errors, p50 and p99.
+sequential requests on one connection, with httpx and with the load benchmark's lean client), throughput
+with 8 concurrent clients, and a bounded load run (50 concurrent clients for 30 s by default): errors,
+p50 and p99.
 """
 
 from __future__ import annotations
@@ -60,6 +61,30 @@ def _clients(url: str, n: int, seconds: float) -> tuple[list[float], int]:
     return latencies, errors
 
 
+def _raw_single(url: str, n: int) -> list[float]:
+    """``n`` sequential round trips with the load benchmark's lean client (``load.RawPool``: prebuilt
+    request bytes, the answer read by Content-Length), which leaves out httpx's own ~1 ms of parsing."""
+    import asyncio
+
+    from benchmarks.load import PATH, RawPool
+
+    async def loop() -> list[float]:
+        pool = RawPool(url, PATH, json.dumps(BODY).encode(), 1)
+        times = []
+        try:
+            for _ in range(n + 5):
+                t0 = time.perf_counter()
+                status, _ = await pool.post()
+                if status != 200:
+                    raise RuntimeError(f"status {status}")
+                times.append(time.perf_counter() - t0)
+        finally:
+            pool.close()
+        return times[5:]
+
+    return asyncio.run(loop())
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--single", type=int, default=1000, help="requests of the single client")
@@ -88,6 +113,7 @@ def main() -> None:
                 t0 = time.perf_counter()
                 c.post(f"{url}/api/v1/simulations", json=BODY).raise_for_status()
                 rtt.append(time.perf_counter() - t0)
+        raw = _raw_single(url, args.single)
         lat8, err8 = _clients(url, 8, 10.0)
         lat, err = _clients(url, args.load_clients, args.load_seconds)
         print(
@@ -98,6 +124,9 @@ def main() -> None:
                     "single_round_trip_p90_ms": round(1e3 * _percentile(rtt, 0.9), 2),
                     "single_round_trip_p99_ms": round(1e3 * _percentile(rtt, 0.99), 2),
                     "single_round_trip_max_ms": round(1e3 * max(rtt), 2),
+                    "single_lean_client_median_ms": round(1e3 * statistics.median(raw), 2),
+                    "single_lean_client_p90_ms": round(1e3 * _percentile(raw, 0.9), 2),
+                    "single_lean_client_p99_ms": round(1e3 * _percentile(raw, 0.99), 2),
                     "clients8_requests_per_s": round(len(lat8) / 10.0, 1),
                     "clients8_errors": err8,
                     f"load_{args.load_clients}_clients_{args.load_seconds:g}s": {

@@ -157,7 +157,7 @@ def encode(command: Command) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
     raise TypeError(f"not a rudder command: {command!r}")
 
 
-@compiled(nogil=True)
+@compiled(nogil=True, fastmath=False)  # exact: the phase grows to hundreds of radians (jit.FASTMATH)
 def chirp_phase(tau: float, period_start: float, period_end: float, sweep: float) -> float:
     """2 pi integral_0^tau ds / T(s), T(s) = T0 + (T1 - T0) s / sweep for s <= sweep, T1 after."""
     slope = (period_end - period_start) / sweep
@@ -171,7 +171,7 @@ def chirp_phase(tau: float, period_start: float, period_end: float, sweep: float
     return 2.0 * math.pi * phase
 
 
-@compiled(nogil=True)
+@compiled(nogil=True, fastmath=False)
 def command_value(
     kind: int, par: np.ndarray, ts_t: np.ndarray, ts_a: np.ndarray, t: float, zigzag_sign: float
 ) -> float:

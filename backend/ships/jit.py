@@ -72,12 +72,25 @@ _warned = False
 atexit.register(gc.freeze)
 
 
+FASTMATH = frozenset({"contract", "nsz", "arcp"})
+"""LLVM's licences for the compiled code: fused multiply-adds (``contract``), the sign of a zero ignored
+(``nsz``) and x / y as x * (1 / y) (``arcp``). Never ``nnan``/``ninf``: the integrator's divergence check
+looks for NaN and infinity. Against strict evaluation the series change by round-off, at most 5e-15 of
+their peak over step, zig-zag and chirp runs of every vessel (docs/performance.md); the physics tests
+against the independent references hold unchanged. Functions whose exact evaluation matters (the rudder
+commands: a chirp's phase grows to hundreds of radians) pass ``fastmath=False``."""
+
+
 def compiled(**options: Any) -> Callable[[F], F]:
-    """``numba.njit(**options)`` cached on disk as the module says (no ``cache`` option: always)."""
+    """``numba.njit(**options)`` cached on disk as the module says (no ``cache`` option: always), with
+    numpy's error model (a float division by zero gives inf or NaN, which the integrator reports as a
+    non-finite state, instead of a branch per division raising ZeroDivisionError) and :data:`FASTMATH`
+    unless the options say otherwise."""
 
     def wrap(fn: F) -> F:
         global _warned
         options.setdefault("error_model", "numpy")
+        options.setdefault("fastmath", set(FASTMATH))
         try:
             if not STAMPED:
                 return numba.njit(cache=True, **options)(fn)  # type: ignore[no-any-return]
