@@ -12,7 +12,7 @@ per second, and the generator's CPU. Then the highest rate that held (p99 <= ``-
 the requests refused with 503, no other 5xx, every request answered) and one run at twice that rate: any
 5xx other than 503, and whether every request completed (no hang).
 
-The generator is a lean HTTP/1.1 client on asyncio streams over uvloop (:class:`RawPool`: keep-alive
+The generator is a lean HTTP/1.1 client on asyncio streams (:class:`RawPool`: keep-alive
 connections opened on demand, the request bytes built once, the answer read by Content-Length), not
 httpx, whose 2.4 ms of CPU per request took most of a core from the server at 250 req/s.
 
@@ -37,7 +37,7 @@ import sys
 import tempfile
 import time
 from collections import Counter
-from collections.abc import Callable, Coroutine, Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -248,15 +248,6 @@ async def _run_rate(
     return res
 
 
-def _event_loop_run(coro: Coroutine[Any, Any, RateResult]) -> RateResult:
-    """The rate on uvloop (the generator's own CPU is taken from the server's cores), else asyncio."""
-    try:
-        import uvloop
-    except ImportError:
-        return asyncio.run(coro)
-    return uvloop.run(coro)
-
-
 def _wait_healthy(url: str, deadline_s: float, proc: subprocess.Popen[bytes] | None = None) -> dict[str, Any]:
     """GET /api/v1/health until it answers 200 (a warming service answers 503); its body."""
     deadline = time.monotonic() + deadline_s
@@ -411,7 +402,7 @@ def main() -> None:
 
         def run(label: str, rate: float) -> RateResult:
             _wait_healthy(url, 60.0, proc)  # the last rate's leftovers are done (or the service is gone)
-            res = _event_loop_run(_run_rate(url, rate, duration, args.timeout, args.max_connections))
+            res = asyncio.run(_run_rate(url, rate, duration, args.timeout, args.max_connections))
             rows.append((label, res))
             print(
                 f"  {rate:g} req/s: {res.completed}/{res.sent} answered, {res.status}, timeouts "

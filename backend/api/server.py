@@ -4,13 +4,9 @@ uvicorn is kept (not gunicorn with uvicorn workers): one process holds the compi
 registry and the compute gate, and gunicorn's worker timeout would not cut a slow client either, since its
 uvicorn workers parse HTTP with uvicorn's own protocol. What uvicorn lacks is a limit on how long a client
 may take to send its request headers (a slow "drip" holds a connection forever, and a connection that
-sends nothing is never closed): :class:`TimedHttpToolsProtocol` adds it. The body has its own limit in the
+sends nothing is never closed): :class:`TimedH11Protocol` adds it. The body has its own limit in the
 application (``errors.RequestGuard``: 408), and uvicorn's ``timeout_keep_alive`` closes idle keep-alive
 connections, ``limit_concurrency`` answers 503 beyond a number of connections.
-
-HTTP is parsed by httptools (llhttp, C) and the event loop is uvloop (libuv), uvicorn's own "standard"
-choices: against the pure-Python h11 parser and asyncio's loop they take about 1 ms of CPU off a
-simulation request (docs/performance.md), and the request path is where the interpreter is shared.
 """
 
 from __future__ import annotations
@@ -19,8 +15,9 @@ import asyncio
 import os
 from dataclasses import dataclass
 
+import h11
 import uvicorn
-from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
+from uvicorn.protocols.http.h11_impl import H11Protocol
 
 HEADER_TIMEOUT_S = 10.0
 
@@ -46,16 +43,16 @@ class ServerSettings:
         )
 
 
-class TimedHttpToolsProtocol(HttpToolsProtocol):
-    """uvicorn's httptools protocol, closing a connection whose request headers are not complete within
-    ``header_timeout_s`` of its opening or of the first byte of a later request on a kept-alive one."""
+class TimedH11Protocol(H11Protocol):
+    """uvicorn's h11 protocol, closing a connection whose request headers are not complete within
+    ``header_timeout_s`` of its opening (or of the first byte of a later request on a kept-alive one)."""
 
     header_timeout_s = HEADER_TIMEOUT_S
 
     def connection_made(self, transport: asyncio.Transport) -> None:  # type: ignore[override]
         super().connection_made(transport)
         self._header_timer: asyncio.TimerHandle | None = None
-        self._arm()  # a connection that never sends a request is closed too
+        self._arm()
 
     def _arm(self) -> None:
         if self._header_timer is None:
@@ -66,13 +63,12 @@ class TimedHttpToolsProtocol(HttpToolsProtocol):
             self._header_timer.cancel()
             self._header_timer = None
 
-    def on_message_begin(self) -> None:  # the parser saw a request's first byte
-        super().on_message_begin()
-        self._arm()
-
-    def on_headers_complete(self) -> None:
-        self._disarm()
-        super().on_headers_complete()
+    def data_received(self, data: bytes) -> None:
+        super().data_received(data)
+        if self.conn.their_state is h11.IDLE:
+            self._arm()  # a request has begun (or nothing yet): its headers have a deadline
+        else:
+            self._disarm()
 
     def connection_lost(self, exc: Exception | None) -> None:
         self._disarm()
@@ -80,15 +76,13 @@ class TimedHttpToolsProtocol(HttpToolsProtocol):
 
     def _headers_too_slow(self) -> None:
         self._header_timer = None
-        if not self.transport.is_closing():
+        if self.conn.their_state is h11.IDLE and not self.transport.is_closing():
             self.logger.info("closing a connection: no complete headers within %gs", self.header_timeout_s)
             self.transport.close()
 
 
-def protocol(settings: ServerSettings) -> type[HttpToolsProtocol]:
-    return type(
-        "RudderLabProtocol", (TimedHttpToolsProtocol,), {"header_timeout_s": settings.header_timeout_s}
-    )
+def protocol(settings: ServerSettings) -> type[H11Protocol]:
+    return type("RudderLabProtocol", (TimedH11Protocol,), {"header_timeout_s": settings.header_timeout_s})
 
 
 def config(settings: ServerSettings, app: str = "backend.api.app:app") -> uvicorn.Config:
@@ -99,7 +93,6 @@ def config(settings: ServerSettings, app: str = "backend.api.app:app") -> uvicor
         host=settings.host,
         port=settings.port,
         http=protocol(settings),
-        loop="uvloop",
         timeout_keep_alive=int(settings.keep_alive_s),
         limit_concurrency=settings.max_connections,
         backlog=settings.backlog,
