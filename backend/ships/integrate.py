@@ -13,6 +13,12 @@ The integrated state is the vessel's state with the actual rudder angle appended
 
 with ``P[0:3] = [delta_max, delta_dot_max, gain]``.
 
+A uniform, constant current (earth-fixed, ``lim[8:10]`` = its north and east components, m/s) enters the
+kinematics only: the vessel's velocity states are relative to the water, and for a uniform, constant,
+irrotational current the equations of motion in the relative velocity are the calm-water ones (Fossen
+2011, Property 10.1: the water is an inertial frame), so north and east (states ``lim[6]``, ``lim[7]``)
+move with R(psi) nu_r plus the current. With no current nothing is added: calm water is bit-identical.
+
 Open-loop commands are evaluated at the RK4 stage times; the zig-zag law is a switch on heading checked
 at the start of every integration step (a discrete controller sampled at the step, 0.05 s by default).
 A run stops, with a status code, when the state becomes non-finite, the heel exceeds ``heel_limit``
@@ -87,6 +93,13 @@ def deriv(
     dz[nx] = min(max(rate, -P[1]), P[1])
 
 
+@compiled(nogil=True, inline="always")
+def add_current(dz: np.ndarray, i_north: int, i_east: int, c_north: float, c_east: float) -> None:
+    """The track over ground: the current's components added to d(north)/dt and d(east)/dt."""
+    dz[i_north] += c_north
+    dz[i_east] += c_east
+
+
 @compiled(nogil=True)
 def run(
     family: int,
@@ -113,6 +126,8 @@ def run(
     nx = nz - 1
     i_u, i_v, i_phi, i_psi = int(lim[0]), int(lim[1]), int(lim[2]), int(lim[3])
     heel_limit, speed_limit = lim[4], lim[5]
+    i_north, i_east, c_north, c_east = int(lim[6]), int(lim[7]), lim[8], lim[9]
+    current = c_north != 0.0 or c_east != 0.0
     h = dt_out / n_sub
     k1 = np.empty(nz)
     k2 = np.empty(nz)
@@ -153,15 +168,23 @@ def run(
             dc2 = command_value(kind, cpar, ts_t, ts_a, t + 0.5 * h, zz_sign)
             dc4 = command_value(kind, cpar, ts_t, ts_a, t + h, zz_sign)
             deriv(family, z, dc1, P, S, nx, k1, work)
+            if current:
+                add_current(k1, i_north, i_east, c_north, c_east)
             for i in range(nz):
                 tmp[i] = z[i] + 0.5 * h * k1[i]
             deriv(family, tmp, dc2, P, S, nx, k2, work)
+            if current:
+                add_current(k2, i_north, i_east, c_north, c_east)
             for i in range(nz):
                 tmp[i] = z[i] + 0.5 * h * k2[i]
             deriv(family, tmp, dc2, P, S, nx, k3, work)
+            if current:
+                add_current(k3, i_north, i_east, c_north, c_east)
             for i in range(nz):
                 tmp[i] = z[i] + h * k3[i]
             deriv(family, tmp, dc4, P, S, nx, k4, work)
+            if current:
+                add_current(k4, i_north, i_east, c_north, c_east)
             for i in range(nz):
                 z[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             t_next = (step + 1) * h

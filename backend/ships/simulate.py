@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from backend.ships import commands, integrate, linear_model, work
+from backend.ships.environment import CALM, Environment
 from backend.ships.errors import InputError
 from backend.ships.params import Values
 from backend.ships.vessels import get_vessel
@@ -107,8 +108,13 @@ def sub_steps(sample_time: float, t_delta: float, max_step: float = MAX_STEP) ->
     return n_sub if sample_time / n_sub <= h_servo else math.ceil(sample_time / h_servo - 1e-9)
 
 
-def _limits(vessel: Vessel, speed: float) -> np.ndarray:
+def _limits(vessel: Vessel, speed: float, env: Environment | None = None) -> np.ndarray:
+    """The kernels' run constants: state indices, divergence limits, the current (``integrate.py``)."""
     ch = vessel.channels
+    current = (env or CALM).current
+    c_north, c_east = (current.north, current.east) if current is not None else (0.0, 0.0)
+    if (c_north or c_east) and not ("north" in ch and "east" in ch):
+        raise InputError(f"{vessel.id} has no position states for a current to move", "current")
     return np.array(
         [
             ch.get("u", -1),
@@ -117,6 +123,10 @@ def _limits(vessel: Vessel, speed: float) -> np.ndarray:
             ch.get("psi", -1),
             math.radians(vessel.heel_limit_deg),
             SPEED_LIMIT_FRACTION * speed,
+            ch.get("north", -1),
+            ch.get("east", -1),
+            c_north,
+            c_east,
         ],
         dtype=float,
     )
@@ -230,6 +240,7 @@ def prepare(
     max_step: float = MAX_STEP,
     initial_heel: float = 0.0,
     limits: work.Limits = work.LIMITS,
+    environment: Environment | None = None,
 ) -> Run:
     """Check every input, resolve the parameters, build the model and count the work; raises a
     :class:`~backend.ships.errors.ShipsError` (a :class:`~backend.ships.errors.WorkLimitError` for a run
@@ -241,7 +252,7 @@ def prepare(
     prep = _refine(prep, built.P[2])
     work.check_run(prep.n_out, prep.steps, limits)
     z0 = _initial(v, built, initial_heel)
-    return Run(prep, v.rhs, built.P, built.S, z0, _limits(v, approach), values)
+    return Run(prep, v.rhs, built.P, built.S, z0, _limits(v, approach, environment), values)
 
 
 def execute(run: Run, budget: work.Budget | None = None) -> SimulationResult:
@@ -288,6 +299,7 @@ def simulate(
     max_step: float = MAX_STEP,
     initial_heel: float = 0.0,
     budget: work.Budget | None = None,
+    environment: Environment | None = None,
 ) -> SimulationResult:
     """One run from straight running at ``speed`` (m/s; None: the vessel's nominal speed), optionally
     released from an ``initial_heel`` (rad) for a roll decay test: :func:`prepare` then :func:`execute`.
@@ -297,6 +309,9 @@ def simulate(
     at the approach speed.
 
     The RK4 step is ``sample_time / ceil(sample_time / max_step)``, so samples fall on steps.
+
+    ``environment`` (``environment.py``): a uniform current moves the track over ground; u and v are then
+    relative to the water. None, or all speeds zero, is calm water, bit-identical to no environment.
     """
     run = prepare(
         vessel,
@@ -308,6 +323,7 @@ def simulate(
         scales=scales,
         max_step=max_step,
         initial_heel=initial_heel,
+        environment=environment,
     )
     return execute(run, budget)
 
@@ -329,6 +345,7 @@ def simulate_batch(
     workers: int | None = None,
     initial_heel: float = 0.0,
     budget: work.Budget | None = None,
+    environment: Environment | None = None,
 ) -> list[SimulationResult]:
     """Many parameter variants of one vessel under one command, in one compiled loop per worker thread,
     chunk by chunk in time (``budget`` is looked at between chunks).
@@ -351,7 +368,7 @@ def simulate_batch(
     OUT = np.empty((len(builds), prep.n_out, Z0.shape[1] + 1))
     CSTATE = np.zeros((len(builds), 3))
     info = np.zeros((len(builds), 3))
-    lim = _limits(v, approach)
+    lim = _limits(v, approach, environment)
     kern = integrate.kernels(v.rhs)
     n_workers = max(1, min(workers or (os.cpu_count() or 1), len(builds)))
     rows = np.array_split(np.arange(len(builds)), n_workers)
