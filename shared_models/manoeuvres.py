@@ -11,6 +11,7 @@ from typing import Any, Literal
 from pydantic import Field
 
 from shared_models.common import Finite, ParameterName, Schema, VesselId, overrides_field, unit
+from shared_models.environment import EnvironmentSpec
 from shared_models.simulation import Series, SteeringOverride
 
 ManoeuvreKind = Literal["turning_circle", "zigzag", "initial_turning", "pullout", "spiral"]
@@ -54,6 +55,11 @@ class ManoeuvreSettings(Schema):
     )
     parameters: dict[ParameterName, Finite] = overrides_field("Absolute values, in each unit.")
     parameter_scale: dict[ParameterName, Finite] = overrides_field("Multipliers.")
+    environment: EnvironmentSpec | None = Field(
+        None,
+        description="Current (wind and waves to come); the metrics are then measured over ground. Null or "
+        "all speeds zero: calm water, as IMO's criteria assume.",
+    )
 
 
 class ManoeuvreRequest(ManoeuvreSettings):

@@ -8,6 +8,7 @@ from typing import Annotated, Any, Literal
 from pydantic import Discriminator, Field, Tag, model_validator
 
 from shared_models.common import Finite, ParameterName, Schema, VesselId, overrides_field, unit
+from shared_models.environment import EnvironmentSpec
 
 MAX_SAMPLES = 200_000
 MAX_DURATION_S = 7200.0
@@ -232,6 +233,9 @@ class SimulationRequest(Schema):
     )
     parameters: dict[ParameterName, Finite] = overrides_field("Absolute values, in each unit.")
     parameter_scale: dict[ParameterName, Finite] = overrides_field("Multipliers.")
+    environment: EnvironmentSpec | None = Field(
+        None, description="Current (wind and waves to come); null or all speeds zero: calm water."
+    )
     model: Literal["nonlinear", "linear"] = Field(
         "nonlinear", description="linear: the linearised model about straight running at the initial speed."
     )

@@ -9,8 +9,10 @@ import numpy as np
 
 from backend.api import errors
 from backend.ships import simulate
+from backend.ships.environment import Current, Environment
 from backend.ships.vessels import get_vessel
 from backend.ships.vessels.base import Vessel
+from shared_models.environment import EnvironmentSpec
 from shared_models.simulation import SteeringOverride
 
 DEG = 180.0 / math.pi
@@ -70,3 +72,19 @@ def series_arrays(result: simulate.SimulationResult) -> dict[str, np.ndarray]:
         for api_name, (name, factor) in SERIES.items()
         if name in result.series
     }
+
+
+ENVIRONMENT_FIELDS = {
+    "current.speed": "environment.current.speed_m_s",
+    "current.towards": "environment.current.towards_deg",
+}
+
+
+def environment(spec: EnvironmentSpec | None) -> Environment | None:
+    """The physics environment of a request's ``environment`` (degrees -> radians)."""
+    if spec is None:
+        return None
+    current = spec.current
+    return Environment(
+        current=None if current is None else Current(current.speed_m_s, math.radians(current.towards_deg))
+    )

@@ -8,7 +8,14 @@ from collections.abc import Sequence
 from typing import Any
 
 from backend.api import errors, render
-from backend.api.convert.common import DEG, overrides, series_arrays, vessel_for
+from backend.api.convert.common import (
+    DEG,
+    ENVIRONMENT_FIELDS,
+    environment,
+    overrides,
+    series_arrays,
+    vessel_for,
+)
 from backend.ships import manoeuvres, work
 from shared_models.manoeuvres import Criterion as CriterionOut
 from shared_models.manoeuvres import HeadingMark as HeadingMarkOut
@@ -25,6 +32,7 @@ from shared_models.manoeuvres import SpiralPoint as SpiralPointOut
 from shared_models.simulation import Series
 
 FIELDS = {  # physics names -> request fields
+    **ENVIRONMENT_FIELDS,
     "rudder": "rudder_deg",
     "heading": "heading_deg",
     "hold": "hold_s",
@@ -58,6 +66,7 @@ def _setup(req: ManoeuvreSettings, budget: work.Budget | None) -> tuple[manoeuvr
             approach=req.approach_s,
             sample_time=req.sample_time_s,
             budget=budget,
+            environment=environment(req.environment),
         )
         setup.max_rudder()  # resolves the parameters: refused here, naming them, if out of range
     return setup, fields

@@ -15,7 +15,14 @@ from typing import Any, Literal
 import numpy as np
 
 from backend.api import errors, render
-from backend.api.convert.common import DEG, overrides, series_arrays, vessel_for
+from backend.api.convert.common import (
+    DEG,
+    ENVIRONMENT_FIELDS,
+    environment,
+    overrides,
+    series_arrays,
+    vessel_for,
+)
 from backend.ships import commands, linear_model, simulate, work
 from backend.ships.errors import CommandError
 from backend.ships.vessels.base import Vessel
@@ -76,6 +83,7 @@ FIELDS = {  # physics names -> request fields
     "sweep": "rudder.start_s",
     "heading": "rudder.heading_deg",
     "time": "rudder.time_s",
+    **ENVIRONMENT_FIELDS,
 }
 
 Format = Literal["json", "csv", "mat"]
@@ -106,6 +114,7 @@ def prepare(req: SimulationRequest) -> Prepared:
             overrides=params,
             scales=req.parameter_scale,
             initial_heel=math.radians(req.initial_heel_deg),
+            environment=environment(req.environment),
         )
     return Prepared(req, run)
 

@@ -15,6 +15,7 @@ from typing import TypeVar
 import numpy as np
 
 from backend.ships import commands, simulate, work
+from backend.ships.environment import Environment
 from backend.ships.errors import ManoeuvreError as ManoeuvreError  # re-exported: its home was here
 from backend.ships.manoeuvres import criteria, metrics
 from backend.ships.vessels.base import Vessel
@@ -45,6 +46,7 @@ class Setup:
     approach: float = 10.0  # s of straight running before the rudder order
     sample_time: float = 0.2  # s
     budget: work.Budget | None = field(default=None, compare=False)  # a cancel flag with a deadline
+    environment: Environment | None = None  # a current: the metrics are then over ground
 
     def __post_init__(self) -> None:
         if self.speed is not None and not (math.isfinite(self.speed) and self.speed >= MIN_SPEED):
@@ -76,6 +78,7 @@ class Setup:
             overrides=self.overrides,
             scales=self.scales,
             budget=self.budget,
+            environment=self.environment,
         )
 
 
