@@ -33,7 +33,7 @@ def test_no_request_compiles_after_the_warm_up() -> None:
     warm.warm_up()
     before = _signatures()
     assert before["backend.ships.integrate.run"] >= 1 and before["backend.ships.integrate.run_batch"] >= 1
-    # requests unlike the warm-up's own: other lengths, sample times, speeds, overrides, heel, formats
+    # requests unlike the warm-up's own: other lengths, sample times, speeds, overrides, a current, formats
     for vessel in ("naval_vessel", "container_rpmm", "mariner", "nomoto_tanker", "container_son_nomoto"):
         for rudder in warm.RUDDERS:
             body = {
@@ -43,6 +43,7 @@ def test_no_request_compiles_after_the_warm_up() -> None:
                 "initial_speed_m_s": 5.0,
                 "rudder": rudder,
                 "parameter_scale": {"T_delta": 1.5} if vessel != "nomoto_tanker" else {},
+                "environment": {"current": {"speed_m_s": 0.5, "towards_deg": 30}},
             }
             req = SimulationRequest.model_validate_json(json.dumps(body))
             simulations.run(req, "csv", None)  # type: ignore[arg-type]
