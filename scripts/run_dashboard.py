@@ -1,6 +1,6 @@
 """Start the whole dashboard: the REST backend and, once it answers, the viser frontend.
 
-Prints the URLs; Ctrl-C stops both. Used by ``make run``.
+Prints the URLs; Ctrl-C, SIGTERM or SIGHUP stops both. Used by ``make run``.
 """
 
 from __future__ import annotations
@@ -27,7 +27,13 @@ def wait_for(url: str, timeout: float) -> bool:
     return False
 
 
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt  # a SIGTERM (kill, docker stop) or SIGHUP (a closed terminal) stops both too
+
+
 def main() -> int:
+    signal.signal(signal.SIGTERM, _interrupt)
+    signal.signal(signal.SIGHUP, _interrupt)
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--host", default="127.0.0.1")
     parser.add_argument("--api-port", type=int, default=8000)
