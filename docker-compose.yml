@@ -1,11 +1,28 @@
-# RudderLab: the REST backend and the viser dashboard, which reaches the backend by its service name.
+# RudderLab: the REST backend and the viser dashboard, which reaches the backend by its service name, and the
+# PostgreSQL server that stores the backend's studies and jobs (docs/storage.md), its data in a named volume.
 services:
+  postgres:
+    image: postgres:16
+    environment:
+      POSTGRES_USER: rudderlab
+      # reachable only on the compose network (no published port); change it for anything beyond one machine
+      POSTGRES_PASSWORD: rudderlab
+      POSTGRES_DB: rudderlab
+    volumes:
+      - pgdata:/var/lib/postgresql/data
+    healthcheck:
+      test: ["CMD", "pg_isready", "-U", "rudderlab", "-d", "rudderlab"]
+      interval: 5s
+      timeout: 3s
+      retries: 10
   backend:
     build:
       context: .
       dockerfile: Dockerfile
     command: ["python", "-m", "backend", "--host", "0.0.0.0", "--port", "8000"]
     environment:
+      # studies and jobs in the postgres service (unset: an SQLite file in the container, lost with it)
+      RUDDERLAB_DATABASE_URL: "postgresql://rudderlab:rudderlab@postgres:5432/rudderlab"
       RUDDERLAB_CORS_ORIGINS: "http://localhost:8080,http://127.0.0.1:8080"
       # the server's connection limits, as `python -m backend` sets them by default (backend/api/server.py)
       RUDDERLAB_HEADER_TIMEOUT_S: "10"
@@ -15,6 +32,9 @@ services:
       RUDDERLAB_REQUEST_DEADLINE_S: "60"
     ports:
       - "8000:8000"
+    depends_on:
+      postgres:
+        condition: service_healthy
     healthcheck:
       test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/api/v1/health', timeout=2)"]
       interval: 10s
@@ -36,3 +56,5 @@ services:
       interval: 10s
       timeout: 3s
       retries: 5
+volumes:
+  pgdata:

@@ -11,6 +11,8 @@ import yaml
 
 from backend.api.compute import GateSettings
 from backend.api.server import ServerSettings
+from backend.store import StoreSettings
+from backend.store.engine import normalise_url
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -19,10 +21,11 @@ def load() -> dict:  # type: ignore[type-arg]
     return yaml.safe_load((ROOT / "docker-compose.yml").read_text())
 
 
-def test_compose_has_backend_and_frontend() -> None:
+def test_compose_has_backend_frontend_and_postgres() -> None:
     services = load()["services"]
-    assert set(services) == {"backend", "frontend"}
-    for svc in services.values():
+    assert set(services) == {"backend", "frontend", "postgres"}
+    for name in ("backend", "frontend"):
+        svc = services[name]
         ctx = ROOT / svc["build"]["context"]
         assert (ctx / svc["build"]["dockerfile"]).is_file()
         assert svc["healthcheck"]["test"][0] == "CMD"
@@ -66,3 +69,26 @@ def test_compose_runs_the_server_with_its_default_limits(monkeypatch: pytest.Mon
         monkeypatch.setenv(key, str(value))
     assert ServerSettings.from_env("0.0.0.0", 8000) == ServerSettings("0.0.0.0", 8000)
     assert GateSettings.from_env().deadline_s == 60.0
+
+
+def test_compose_backend_stores_in_the_postgres_service() -> None:
+    """The backend's RUDDERLAB_DATABASE_URL, read by the store's own reader, names the postgres service, its
+    user, password and database; the data lives in a named volume; the backend waits for pg_isready."""
+    doc = load()
+    services = doc["services"]
+    pg = services["postgres"]
+    env = services["backend"]["environment"]
+    settings = StoreSettings.from_env({k: str(v) for k, v in env.items()})
+    url = normalise_url(settings.url)
+    assert settings.source == "RUDDERLAB_DATABASE_URL" and url.drivername == "postgresql+psycopg"
+    assert (url.host, url.port) == ("postgres", 5432)
+    pe = pg["environment"]
+    assert (url.username, url.password, url.database) == (
+        pe["POSTGRES_USER"],
+        pe["POSTGRES_PASSWORD"],
+        pe["POSTGRES_DB"],
+    )
+    volume, _, mount = pg["volumes"][0].partition(":")
+    assert volume in doc["volumes"] and mount == "/var/lib/postgresql/data"
+    assert pg["healthcheck"]["test"][:2] == ["CMD", "pg_isready"] and "ports" not in pg
+    assert services["backend"]["depends_on"]["postgres"]["condition"] == "service_healthy"
