@@ -4,7 +4,10 @@
   byte for byte as hashed), with the RudderLab version and physics digest that computed it.
 - ``study_results``: one row per run or manoeuvre of a study: its request, the small JSON the study view
   lists (``meta``: status and summary, or metrics and criteria), and the full result body as bytes
-  (``payload``, in ``payload_format``), each with the version and digest that made it.
+  (``payload``, in ``payload_format``), each with the version and digest that made it. ``payload`` is the
+  last column: SQLite reads a row's columns in order, so the listing never walks a result's overflow pages;
+  on PostgreSQL it is stored uncompressed (``STORAGE EXTERNAL``, set by the migration: pglz made a put of a
+  10-run study 15 times slower).
 - ``jobs`` and ``job_rows``: background jobs of any ``kind`` and their sequence-numbered rows.
 """
 
@@ -49,10 +52,10 @@ study_results = sa.Table(
     sa.Column("label", sa.Text, nullable=False),
     sa.Column("request", sa.Text, nullable=False),
     sa.Column("meta", sa.Text, nullable=False),
-    sa.Column("payload", sa.LargeBinary, nullable=False),
     sa.Column("payload_format", sa.String(32), nullable=False),
     sa.Column("rudderlab_version", sa.String(64), nullable=False),
     sa.Column("physics_digest", sa.String(64), nullable=False),
+    sa.Column("payload", sa.LargeBinary, nullable=False),
     sa.CheckConstraint("kind IN ('run', 'manoeuvre')", name="kind"),
 )
 

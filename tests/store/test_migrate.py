@@ -25,6 +25,15 @@ def test_migrate_empty_database_to_head_matches_the_schema(db_url: str) -> None:
         with engine.connect() as conn:  # the revision creates what schema.py declares, nothing more or less
             diffs = compare_metadata(MigrationContext.configure(conn, opts={"compare_type": True}), metadata)
         assert diffs == []
+        if engine.dialect.name == "postgresql":  # payloads stored as sent: no pglz on every put
+            with engine.connect() as conn:
+                storage = conn.execute(
+                    sa.text(
+                        "SELECT attstorage FROM pg_attribute WHERE attrelid = 'study_results'::regclass "
+                        "AND attname = 'payload'"
+                    )
+                ).scalar_one()
+            assert storage == "e"
     finally:
         engine.dispose()
 

@@ -41,16 +41,19 @@ def upgrade() -> None:
         sa.Column("label", sa.Text, nullable=False),
         sa.Column("request", sa.Text, nullable=False),
         sa.Column("meta", sa.Text, nullable=False),
-        sa.Column("payload", sa.LargeBinary, nullable=False),
         sa.Column("payload_format", sa.String(32), nullable=False),
         sa.Column("rudderlab_version", sa.String(64), nullable=False),
         sa.Column("physics_digest", sa.String(64), nullable=False),
+        sa.Column("payload", sa.LargeBinary, nullable=False),
         sa.CheckConstraint("kind IN ('run', 'manoeuvre')", name="ck_study_results_kind"),
         sa.ForeignKeyConstraint(
             ["study_id"], ["studies.id"], name="fk_study_results_study_id_studies", ondelete="CASCADE"
         ),
         sa.PrimaryKeyConstraint("study_id", "kind", "idx", name="pk_study_results"),
     )
+    if op.get_bind().dialect.name == "postgresql":
+        # stored as sent, not compressed: pglz on a 400 kB run costs ~50 ms of a put's ~4 ms (docs/storage.md)
+        op.execute("ALTER TABLE study_results ALTER COLUMN payload SET STORAGE EXTERNAL")
     op.create_table(
         "jobs",
         sa.Column("id", sa.String(32), nullable=False),
