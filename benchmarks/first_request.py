@@ -23,18 +23,13 @@ from typing import Any
 
 import httpx
 
+from backend.api.warm import MANOEUVRES, RUDDERS
 from benchmarks.load import START_TIMEOUT_S, _machine, _service, _wait_healthy
 
 API = "/api/v1"
 
-COMMANDS: dict[str, dict[str, Any]] = {
-    "step": {"kind": "step", "angle_deg": 10},
-    "sine": {"kind": "sine", "amplitude_deg": 10, "period_s": 20},
-    "chirp": {"kind": "chirp", "amplitude_deg": 5, "period_start_s": 10, "period_end_s": 6},
-    "zigzag": {"kind": "zigzag", "angle_deg": 10, "heading_deg": 10},
-    "timeseries": {"kind": "timeseries", "time_s": [0, 10, 20], "angle_deg": [0, 10, -10]},
-}
-MANOEUVRES = ("turning_circle", "zigzag", "initial_turning", "pullout", "spiral")
+# the kinds the service's warm-up answers: the first request after ready of each is what is timed
+COMMANDS: dict[str, dict[str, Any]] = {r["kind"]: r for r in RUDDERS}
 
 
 def requests(vessel: str) -> Iterator[tuple[str, str, dict[str, Any]]]:
