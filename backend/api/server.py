@@ -45,14 +45,44 @@ class ServerSettings:
 
 class TimedH11Protocol(H11Protocol):
     """uvicorn's h11 protocol, closing a connection whose request headers are not complete within
-    ``header_timeout_s`` of its opening (or of the first byte of a later request on a kept-alive one)."""
+    ``header_timeout_s`` of its opening (or of the first byte of a later request on a kept-alive one).
+
+    At the connection limit, a new connection closes the longest-idle ones (no request begun, nothing being
+    answered) instead of being answered 503: otherwise a client that holds the limit's worth of idle sockets,
+    and opens them again as each header timeout closes them, keeps every other client out for good."""
 
     header_timeout_s = HEADER_TIMEOUT_S
 
     def connection_made(self, transport: asyncio.Transport) -> None:  # type: ignore[override]
         super().connection_made(transport)
         self._header_timer: asyncio.TimerHandle | None = None
+        self._idle_since = self.loop.time()
         self._arm()
+        self._make_room()
+
+    def _idle(self) -> bool:
+        return (
+            self.conn.their_state is h11.IDLE
+            and (self.cycle is None or self.cycle.response_complete)
+            and not self.transport.is_closing()
+        )
+
+    def _make_room(self) -> None:
+        limit = self.limit_concurrency
+        if limit is None or len(self.connections) < limit:
+            return
+        idle = sorted(
+            (c for c in self.connections if c is not self and isinstance(c, TimedH11Protocol) and c._idle()),
+            key=lambda c: c._idle_since,
+        )
+        for other in idle[: len(self.connections) - limit + 1]:
+            self.logger.info("closing an idle connection: the connection limit (%d) is reached", limit)
+            other.transport.close()
+            self.connections.discard(other)  # gone now, not when its close is processed
+
+    def on_response_complete(self) -> None:
+        self._idle_since = self.loop.time()
+        super().on_response_complete()
 
     def _arm(self) -> None:
         if self._header_timer is None:

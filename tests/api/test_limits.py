@@ -245,6 +245,23 @@ def test_idle_connection_is_closed(small_server: tuple[str, int]) -> None:
         assert closed_by_server(sock)
 
 
+def test_idle_sockets_at_the_connection_limit_do_not_lock_clients_out() -> None:
+    """Twice the connection limit of sockets that connect and send nothing (and are opened again as the
+    server closes them): a client's request is still served, the longest-idle sockets making room."""
+    with backend_server(RUDDERLAB_MAX_CONNECTIONS="20") as (url, _):
+        host, port = url.removeprefix("http://").split(":")
+        idle = [socket.create_connection((host, int(port))) for _ in range(40)]
+        try:
+            for _ in range(3):  # a client among the squatters, three times over
+                assert httpx.get(f"{url}/api/v1/health", timeout=HANG_GUARD_S).status_code == 200
+                for i, sock in enumerate(idle):  # the squatter opens all of them again
+                    sock.close()
+                    idle[i] = socket.create_connection((host, int(port)))
+        finally:
+            for sock in idle:
+                sock.close()
+
+
 def test_chunked_body_over_2_mb_is_413(client: httpx.Client) -> None:
     def chunks() -> Iterator[bytes]:
         yield b'{"vessel": "naval_vessel", "rudder": {"kind": "step", "angle_deg": 10}, "parameters": {'
@@ -300,7 +317,7 @@ def test_a_bug_is_a_logged_500_with_the_request_id(caplog: pytest.LogCaptureFixt
     def boom() -> None:
         raise RuntimeError("secret internals")
 
-    with TestClient(app, raise_server_exceptions=False) as tc:
+    with TestClient(app, base_url="http://127.0.0.1", raise_server_exceptions=False) as tc:
         resp = tc.get("/api/v1/boom")
     assert resp.status_code == 500
     request_id = resp.headers["X-Request-ID"]
