@@ -52,7 +52,12 @@ services:
       RUDDERLAB_DATABASE_URL: "postgresql://rudderlab:rudderlab@postgres:5432/rudderlab"
       # uncertainty samples on the Dask cluster (unset: on this container's cores)
       RUDDERLAB_DASK_SCHEDULER: "tcp://dask-scheduler:8786"
-      RUDDERLAB_CORS_ORIGINS: "http://localhost:8080,http://127.0.0.1:8080"
+      # the host names it answers to (others: 400, against DNS rebinding): the dashboard calls it "backend"
+      RUDDERLAB_ALLOWED_HOSTS: "backend,localhost,127.0.0.1"
+      # no CORS origin: the dashboard calls the API from Python, never from the browser (docs/service.md)
+      # RUDDERLAB_ADMIN_TOKEN: set one (>= 16 characters) to delete or cancel what others made
+      # the deadline of every database call (backend/store/engine.py)
+      RUDDERLAB_DB_TIMEOUT_S: "5"
       # the server's connection limits, as `python -m backend` sets them by default (backend/api/server.py)
       RUDDERLAB_HEADER_TIMEOUT_S: "10"
       RUDDERLAB_KEEP_ALIVE_S: "5"

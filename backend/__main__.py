@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 
 from backend.api import server
 
@@ -12,6 +13,8 @@ def main() -> None:
     parser.add_argument("--host", default="127.0.0.1")
     parser.add_argument("--port", type=int, default=8000)
     args = parser.parse_args()
+    # the host name the service answers to by default, beside localhost (backend/api/security.py)
+    os.environ["RUDDERLAB_HOST"] = args.host
     print(
         f"RudderLab API: http://{args.host}:{args.port}/api/v1  (docs: http://{args.host}:{args.port}/docs)",
         flush=True,

@@ -84,8 +84,17 @@ class StoreState(Schema):
     source: str = Field(
         description="RUDDERLAB_DATABASE_URL, or default (the SQLite file in the data directory)."
     )
-    state: str = Field(description="ok, unavailable (studies and jobs answer 503), or not opened yet.")
+    state: str = Field(
+        description="ok, read-only (an SQLite file that cannot be written: studies and jobs are read, "
+        "never stored, deleted or run), unavailable (studies and jobs answer 503), or not opened yet."
+    )
     error: str | None = Field(None, description="Why the database is unavailable (null when ok).")
+    read_only: bool = Field(default=False, description="The store can be read, not written.")
+    timeout_s: float | None = Field(
+        default=None,
+        description="The deadline of every call to the database (PostgreSQL).",
+        json_schema_extra=unit("s"),
+    )
 
 
 class Health(Schema):

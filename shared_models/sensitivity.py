@@ -235,6 +235,11 @@ class SensitivityJob(SensitivityResponse):
         description="Seconds until a finished job is forgotten (null while queued or running).",
         json_schema_extra=unit("s"),
     )
+    cancel_token: str | None = Field(
+        default=None,
+        description="Only in the 202 answer that created the job, once: DELETE /sensitivity/{job_id} needs "
+        "'Authorization: Bearer <cancel_token>' (or the admin token). Null in every later answer.",
+    )
 
 
 class SensitivityLimits(Schema):

@@ -5,9 +5,9 @@ same id and is stored once."""
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Any
+from typing import Annotated, Any
 
-from pydantic import Field, model_validator
+from pydantic import AfterValidator, Field, model_validator
 
 from shared_models.common import Schema
 from shared_models.manoeuvres import Criterion, ManoeuvreMetrics, ManoeuvreRequest
@@ -20,15 +20,36 @@ MAX_TITLE = 200
 MAX_NOTES = 10_000
 MAX_LABEL = 120
 STUDY_ID_PATTERN = r"^[0-9a-f]{16}$"
+NO_NUL = "^[^\\x00]*$"  # JSON Schema's statement of the rule below
+
+
+def _no_nul(text: str) -> str:
+    if "\x00" in text:
+        # PostgreSQL's text cannot hold it, and no title needs it: refused on every database alike
+        raise ValueError("must not contain the NUL character (U+0000)")
+    return text
+
+
+Text = Annotated[str, AfterValidator(_no_nul)]
 
 
 class StudyRunIn(Schema):
-    label: str = Field(min_length=1, max_length=MAX_LABEL, description="Name of the run in plots and tables.")
+    label: Text = Field(
+        min_length=1,
+        max_length=MAX_LABEL,
+        description="Name of the run in plots and tables.",
+        json_schema_extra={"pattern": NO_NUL},
+    )
     request: SimulationRequest = Field(description="A full POST /simulations body.")
 
 
 class StudyManoeuvreIn(Schema):
-    label: str = Field(min_length=1, max_length=MAX_LABEL, description="Name of the manoeuvre.")
+    label: Text = Field(
+        min_length=1,
+        max_length=MAX_LABEL,
+        description="Name of the manoeuvre.",
+        json_schema_extra={"pattern": NO_NUL},
+    )
     request: ManoeuvreRequest = Field(description="A full POST /manoeuvres body.")
 
 
@@ -42,8 +63,18 @@ class StudyView(Schema):
 
 
 class StudyRequest(Schema):
-    title: str = Field(min_length=1, max_length=MAX_TITLE, description="What the study shows.")
-    notes: str = Field("", max_length=MAX_NOTES, description="Free text kept with the study.")
+    title: Text = Field(
+        min_length=1,
+        max_length=MAX_TITLE,
+        description="What the study shows.",
+        json_schema_extra={"pattern": NO_NUL},
+    )
+    notes: Text = Field(
+        "",
+        max_length=MAX_NOTES,
+        description="Free text kept with the study.",
+        json_schema_extra={"pattern": NO_NUL},
+    )
     runs: list[StudyRunIn] = Field(
         default_factory=list, max_length=MAX_RUNS, description=f"At most {MAX_RUNS} runs, compared in order."
     )
@@ -113,6 +144,12 @@ class Study(Schema):
     manoeuvres: list[StudyManoeuvreOut]
     view: StudyView | None = Field(None, description="How the dashboard shows it, as posted.")
     links: StudyLinks
+    delete_token: str | None = Field(
+        default=None,
+        description="Only in the 201 answer that stored the study, once, to its creator: DELETE "
+        "/studies/{id} needs 'Authorization: Bearer <delete_token>' (or the admin token). Null in every "
+        "other answer (a repeated POST of the same study answers 200 without it).",
+    )
 
 
 class StudyListItem(Schema):

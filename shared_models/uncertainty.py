@@ -160,3 +160,8 @@ class UncertaintyJob(Schema):
     samples: int
     message: str | None = None
     result: UncertaintyResponse | None = Field(None, description="The answer, once done.")
+    cancel_token: str | None = Field(
+        default=None,
+        description="Only in the 202 answer that created the job, once: DELETE /uncertainty/{job_id} needs "
+        "'Authorization: Bearer <cancel_token>' (or the admin token). Null in every later answer.",
+    )

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-import os
+import base64
+import dataclasses
+import hashlib
+import re
 import threading
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
@@ -10,11 +13,13 @@ from typing import Any
 
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
+from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html
 from fastapi.openapi.utils import get_openapi
+from fastapi.responses import HTMLResponse
 from pydantic.json_schema import models_json_schema
 
 from backend import __version__
-from backend.api import compute, engines, errors, jobs
+from backend.api import compute, engines, errors, jobs, security
 from backend.api.convert import sensitivity as sensitivity_convert
 from backend.api.convert import uncertainty as uncertainty_convert
 from backend.api.routes import (
@@ -35,7 +40,6 @@ from backend.store import StoreSettings
 from backend.store.engine import normalise_url
 
 API_PREFIX = "/api/v1"
-DEFAULT_ORIGINS = "http://127.0.0.1:8080,http://localhost:8080"  # the dashboard's origin
 
 
 @asynccontextmanager
@@ -62,9 +66,10 @@ def create_app(
     sensitivity_settings: jobs.SensitivitySettings | None = None,
     gate_settings: compute.GateSettings | None = None,
     store_settings: StoreSettings | None = None,
+    security_settings: security.SecuritySettings | None = None,
 ) -> FastAPI:
     """The app; settings left None are read from the environment (``jobs.py``, ``compute.py``,
-    ``backend/store/settings.py``)."""
+    ``security.py``, ``backend/store/settings.py``)."""
     app = FastAPI(
         title="RudderLab",
         version=__version__,
@@ -73,18 +78,24 @@ def create_app(
             "degrees, everything else SI, the unit in each field name. Rudder: positive turns to port."
         ),
         lifespan=lifespan,
+        docs_url=None,  # served below, each page with a CSP that allows exactly its own scripts
+        redoc_url=None,
     )
-    origins = (
-        cors_origins
-        if cors_origins is not None
-        else os.environ.get("RUDDERLAB_CORS_ORIGINS", DEFAULT_ORIGINS)
-    )
+    conf = security_settings or security.SecuritySettings.from_env()
+    if cors_origins is not None:
+        conf = dataclasses.replace(
+            conf, cors_origins=tuple(o.strip() for o in cors_origins.split(",") if o.strip())
+        )
+    app.state.security = conf
+    # no origin by default: the dashboard calls the API from Python (frontend/client.py), never from the
+    # browser, so a page in the browser has nothing to call it for; RUDDERLAB_CORS_ORIGINS opens it
     app.add_middleware(
         CORSMiddleware,
-        allow_origins=[o.strip() for o in origins.split(",") if o.strip()],
+        allow_origins=list(conf.cors_origins),
         allow_methods=["GET", "POST", "DELETE"],
-        allow_headers=["*"],
+        allow_headers=["content-type", "authorization"],
     )
+    app.add_middleware(security.BrowserGuard, conf=conf)  # trusted hosts, JSON only, CSP and nosniff
     app.add_middleware(errors.RequestGuard)  # outermost: request ids, the body read within its limits
     errors.install(app)
     for module in (
@@ -110,9 +121,39 @@ def create_app(
         app.state.store, uncertainty_convert.runner(app.state.engine)
     )
     app.openapi = lambda: _openapi(app)  # type: ignore[method-assign]
+    _docs_pages(app)
     app.state.warm = threading.Event()
     app.state.gate = compute.Gate(gate_settings or compute.GateSettings.from_env())
     return app
+
+
+CDN = "https://cdn.jsdelivr.net"  # where FastAPI's documentation pages load Swagger UI and ReDoc from
+
+
+def _docs_pages(app: FastAPI) -> None:
+    """/docs (Swagger UI) and /redoc, as FastAPI makes them, with a CSP naming the CDN they load from and
+    the SHA-256 of Swagger's one inline script: no other script runs on them."""
+    swagger = get_swagger_ui_html(openapi_url=app.openapi_url or "", title=f"{app.title} - Swagger UI")
+    redoc = get_redoc_html(openapi_url=app.openapi_url or "", title=f"{app.title} - ReDoc")
+    pages: list[tuple[str, HTMLResponse]] = [("/docs", swagger), ("/redoc", redoc)]
+    for path, page in pages:
+        html = bytes(page.body).decode()
+        inline = re.findall(r"<script>(.*?)</script>", html, flags=re.S)
+        hashes = " ".join(
+            "'sha256-" + base64.b64encode(hashlib.sha256(s.encode()).digest()).decode() + "'" for s in inline
+        )
+        csp = (
+            f"default-src 'none'; script-src {CDN} {hashes} 'wasm-unsafe-eval'; worker-src blob:; "
+            f"style-src {CDN} https://fonts.googleapis.com 'unsafe-inline'; "
+            "font-src https://fonts.gstatic.com; "
+            "img-src 'self' data: https://fastapi.tiangolo.com https://cdn.redoc.ly; connect-src 'self'; "
+            "base-uri 'none'; form-action 'none'; frame-ancestors 'none'"
+        )
+
+        def serve(html: str = html, csp: str = csp) -> HTMLResponse:
+            return HTMLResponse(html, headers={"Content-Security-Policy": csp})
+
+        app.add_api_route(path, serve, methods=["GET"], include_in_schema=False)
 
 
 def _openapi(app: FastAPI) -> dict[str, Any]:

@@ -34,7 +34,13 @@ from backend.api.storage import StoreHandle
 from backend.ships import sensitivity, work
 from backend.ships.errors import CancelledError
 from backend.ships.jit import SOURCES_DIGEST
-from backend.store import JobFinishedError, JobRecord, StoreUnavailable, UnknownJobError
+from backend.store import (
+    JobFinishedError,
+    JobRecord,
+    StoreUnavailable,
+    TooManyJobsError,
+    UnknownJobError,
+)
 from backend.store import clock as store_clock
 
 log = logging.getLogger("rudderlab.jobs")
@@ -108,6 +114,7 @@ class JobView:
     message: str | None
     compute_s: float
     finished_at: datetime | None
+    cancel_token_sha256: str | None = None
 
     @property
     def progress(self) -> float:
@@ -152,19 +159,26 @@ class JobRegistry:
         self._queue: queue.Queue[Job | None] = queue.Queue()
         self._worker: threading.Thread | None = None
 
-    def submit(self, study: sensitivity.Study, rank_by: str, request_json: str) -> JobView:
-        """Store and queue ``study``; raises :class:`JobsFullError` when ``max_pending`` jobs are already
-        queued or running on the database, :class:`StoreUnavailable` when it cannot be written."""
+    def submit(
+        self, study: sensitivity.Study, rank_by: str, request_json: str, token_sha256: str | None = None
+    ) -> JobView:
+        """Store and queue ``study`` (``token_sha256``: the digest of its creator's cancel token); raises
+        :class:`JobsFullError` when ``max_pending`` jobs are already queued or running on the database,
+        :class:`StoreUnavailable` when it cannot be written."""
         st = self.store.get()
         with self._lock:
             self._prune()
-            records, _ = st.jobs.list(KIND, limit=self.max_jobs + self.max_pending)
-            pending = sum(1 for r in records if not r.ended)
-            if pending >= self.max_pending:
-                raise JobsFullError(
-                    f"{pending} sensitivity jobs are queued or running (at most {self.max_pending})"
+            try:
+                record = st.jobs.create(
+                    KIND,
+                    request_json,
+                    __version__,
+                    SOURCES_DIGEST,
+                    cancel_token_sha256=token_sha256,
+                    max_pending=self.max_pending,
                 )
-            record = st.jobs.create(KIND, request_json, __version__, SOURCES_DIGEST)
+            except TooManyJobsError as err:
+                raise JobsFullError(str(err)) from None
             job = Job(record.id, study, rank_by)
             self._local[job.id] = job
             if self._worker is None or not self._worker.is_alive():
@@ -256,6 +270,7 @@ class JobRegistry:
             message=record.message,
             compute_s=float(compute_s),
             finished_at=record.finished_at,
+            cancel_token_sha256=record.cancel_token_sha256,
         )
 
     def _prune(self) -> None:
@@ -356,7 +371,7 @@ class UncertaintyJobs:
         self._queue: queue.Queue[tuple[str, str, int] | None] = queue.Queue()
         self._worker: threading.Thread | None = None
 
-    def submit(self, request_json: str, samples: int) -> JobRecord:
+    def submit(self, request_json: str, samples: int, token_sha256: str | None = None) -> JobRecord:
         st = self.store.get()
         with self._lock:
             records, _ = st.jobs.list(UNCERTAINTY, limit=10 * MAX_JOBS)
@@ -366,12 +381,17 @@ class UncertaintyJobs:
                 age = (now - r.finished_at).total_seconds()  # type: ignore[operator]
                 if age > self.ttl_s or k >= MAX_JOBS - 1:
                     st.jobs.delete(r.id)
-            pending = sum(1 for r in records if not r.ended)
-            if pending >= self.max_pending:
-                raise JobsFullError(
-                    f"{pending} uncertainty jobs are queued or running (at most {self.max_pending})"
+            try:
+                record = st.jobs.create(
+                    UNCERTAINTY,
+                    request_json,
+                    __version__,
+                    SOURCES_DIGEST,
+                    cancel_token_sha256=token_sha256,
+                    max_pending=self.max_pending,
                 )
-            record = st.jobs.create(UNCERTAINTY, request_json, __version__, SOURCES_DIGEST)
+            except TooManyJobsError as err:
+                raise JobsFullError(str(err)) from None
             self._local[record.id] = _Local()
             if self._worker is None or not self._worker.is_alive():
                 self._worker = threading.Thread(target=self._work, name="rudderlab-uncertainty", daemon=True)

@@ -36,8 +36,9 @@ class StoreHandle:
         with self._lock:
             if self._store is None:
                 try:
-                    opened = Store.open(self.settings.url)
-                    self.interrupted = opened.jobs.mark_interrupted()
+                    opened = Store.open(self.settings.url, timeout_s=self.settings.timeout_s)
+                    # a read-only store cannot end anyone's jobs: they stay as the last writer left them
+                    self.interrupted = () if opened.read_only else opened.jobs.mark_interrupted()
                 except StoreUnavailable as err:
                     self.error = str(err)
                     log.warning("store unavailable: %s", err)
@@ -52,10 +53,13 @@ class StoreHandle:
         with contextlib.suppress(StoreUnavailable):
             self.get()
 
-    def describe(self) -> dict[str, str | None]:
+    def describe(self) -> dict[str, str | float | bool | None]:
         """For /health, without I/O: backend, URL (password hidden), SQLite file, state and last error."""
         path = sqlite_path(self.settings.url)
-        state = "ok" if self._store is not None else ("unavailable" if self.error else "not opened yet")
+        store = self._store
+        state = "ok" if store is not None else ("unavailable" if self.error else "not opened yet")
+        if store is not None and store.read_only:
+            state = "read-only"
         return {
             "backend": normalise_url(self.settings.url).get_backend_name(),
             "url": describe(self.settings.url),
@@ -63,6 +67,8 @@ class StoreHandle:
             "source": self.settings.source,
             "state": state,
             "error": self.error,
+            "read_only": store is not None and store.read_only,
+            "timeout_s": self.settings.timeout_s if path is None else None,
         }
 
     def close(self) -> None:

@@ -7,7 +7,13 @@ See docs/storage.md.
 """
 
 from backend.store.engine import create_engine, describe
-from backend.store.errors import JobFinishedError, StoreError, StoreUnavailable, UnknownJobError
+from backend.store.errors import (
+    JobFinishedError,
+    StoreError,
+    StoreUnavailable,
+    TooManyJobsError,
+    UnknownJobError,
+)
 from backend.store.jobs import JobRecord, JobRepository, JobRow
 from backend.store.migrate import head, migrate
 from backend.store.settings import StoreSettings
@@ -36,6 +42,7 @@ __all__ = [
     "StudyRecord",
     "StudyRepository",
     "StudySummary",
+    "TooManyJobsError",
     "UnknownJobError",
     "create_engine",
     "describe",

@@ -19,3 +19,14 @@ class UnknownJobError(StoreError, LookupError):
 
 class JobFinishedError(StoreError):
     """A write to a job that has already ended (done, failed, cancelled or interrupted)."""
+
+
+class TooManyJobsError(StoreError):
+    """As many jobs of this kind as allowed are already queued or running (counted and refused in the
+    transaction that would insert one, so the limit holds across processes)."""
+
+    def __init__(self, kind: str, pending: int, limit: int) -> None:
+        super().__init__(f"{pending} {kind} jobs are queued or running (at most {limit})")
+        self.kind = kind
+        self.pending = pending
+        self.limit = limit

@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 import socket
 import uuid
+import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from datetime import datetime, timedelta
@@ -25,12 +26,14 @@ from sqlalchemy.engine import Connection, Engine
 
 from backend.store import clock
 from backend.store.engine import read, write
-from backend.store.errors import JobFinishedError, UnknownJobError
+from backend.store.errors import JobFinishedError, TooManyJobsError, UnknownJobError
 from backend.store.schema import job_rows, jobs
+from backend.store.space import freeing
 
 LIVE = ("queued", "running")
 ENDED = ("done", "cancelled", "failed", "interrupted")
 STATUSES = LIVE + ENDED
+_PG_JOBS_LOCK = 0x4A4F4253 << 32  # "JOBS": advisory lock keys of the job limit, one per kind
 STALE_AFTER_S = 300.0  # a job of another host whose worker has not written for this long is taken as dead
 
 
@@ -94,6 +97,7 @@ class JobRecord:
     finished_at: datetime | None
     rudderlab_version: str
     physics_digest: str
+    cancel_token_sha256: str | None = None
     rows: tuple[JobRow, ...] = ()
 
     @property
@@ -112,8 +116,14 @@ class JobRepository:
         rudderlab_version: str,
         physics_digest: str,
         job_id: str | None = None,
+        *,
+        cancel_token_sha256: str | None = None,
+        max_pending: int | None = None,
     ) -> JobRecord:
-        """A new ``queued`` job owned by this process."""
+        """A new ``queued`` job owned by this process. With ``max_pending``, raises
+        :class:`TooManyJobsError` when that many jobs of ``kind`` are queued or running: counted in the
+        inserting transaction under a lock (PostgreSQL: an advisory lock per kind; SQLite: the write lock
+        ``BEGIN IMMEDIATE`` takes), so two processes never both take the last place."""
         now = clock.now()
         row = {
             "id": job_id or uuid.uuid4().hex,
@@ -131,8 +141,20 @@ class JobRepository:
             "finished_at": None,
             "rudderlab_version": rudderlab_version,
             "physics_digest": physics_digest,
+            "cancel_token_sha256": cancel_token_sha256,
         }
         with write(self.engine) as conn:
+            if max_pending is not None:
+                if conn.dialect.name == "postgresql":
+                    key = _PG_JOBS_LOCK + zlib.crc32(kind.encode())
+                    conn.execute(sa.text("SELECT pg_advisory_xact_lock(:key)"), {"key": key})
+                pending = conn.execute(
+                    sa.select(sa.func.count())
+                    .select_from(jobs)
+                    .where(jobs.c.kind == kind, jobs.c.status.in_(LIVE))
+                ).scalar_one()
+                if pending >= max_pending:
+                    raise TooManyJobsError(kind, int(pending), max_pending)
             conn.execute(jobs.insert().values(row))
         return _record(row)
 
@@ -243,8 +265,9 @@ class JobRepository:
         return bool(flag)
 
     def delete(self, job_id: str) -> bool:
-        with write(self.engine) as conn:
-            return conn.execute(sa.delete(jobs).where(jobs.c.id == job_id)).rowcount == 1
+        return freeing(  # on a full disk too (space.py)
+            self.engine, lambda conn: conn.execute(sa.delete(jobs).where(jobs.c.id == job_id)).rowcount == 1
+        )
 
     def mark_interrupted(self, stale_after_s: float = STALE_AFTER_S) -> tuple[str, ...]:
         """End ``interrupted`` every queued or running job whose process is gone: on this host, a pid that is

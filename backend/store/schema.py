@@ -9,6 +9,8 @@
   on PostgreSQL it is stored uncompressed (``STORAGE EXTERNAL``, set by the migration: pglz made a put of a
   10-run study 15 times slower).
 - ``jobs`` and ``job_rows``: background jobs of any ``kind`` and their sequence-numbered rows.
+- A study's ``delete_token_sha256`` and a job's ``cancel_token_sha256``: the digest of the token its creator
+  was given (``backend/api/security.py``); the token itself is never stored.
 """
 
 from __future__ import annotations
@@ -40,6 +42,8 @@ studies = sa.Table(
     sa.Column("n_manoeuvres", sa.Integer, nullable=False),
     sa.Column("rudderlab_version", sa.String(64), nullable=False),
     sa.Column("physics_digest", sa.String(64), nullable=False),
+    # SHA-256 (hex) of the delete token its creator was given (null: stored before tokens, admin only)
+    sa.Column("delete_token_sha256", sa.String(64), nullable=True),
     sa.Index(None, "created_at"),
 )
 
@@ -77,6 +81,8 @@ jobs = sa.Table(
     sa.Column("finished_at", TS, nullable=True),
     sa.Column("rudderlab_version", sa.String(64), nullable=False),
     sa.Column("physics_digest", sa.String(64), nullable=False),
+    # SHA-256 (hex) of the cancel token its creator was given (null: created before tokens, admin only)
+    sa.Column("cancel_token_sha256", sa.String(64), nullable=True),
     sa.CheckConstraint(
         "status IN ('queued', 'running', 'done', 'cancelled', 'failed', 'interrupted')", name="status"
     ),

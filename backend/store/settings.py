@@ -8,12 +8,15 @@ with its directory on first start (:func:`backend.store.engine.create_engine`). 
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
 URL_ENV = "RUDDERLAB_DATABASE_URL"
+TIMEOUT_ENV = "RUDDERLAB_DB_TIMEOUT_S"
+DEFAULT_TIMEOUT_S = 5.0
 DATA_DIR_ENV = "RUDDERLAB_DATA_DIR"
 SQLITE_FILE = "rudderlab.sqlite3"
 
@@ -33,14 +36,23 @@ def sqlite_url(path: Path) -> str:
 @dataclass(frozen=True)
 class StoreSettings:
     """``url``: an SQLAlchemy URL (``sqlite:///path`` or ``postgresql://user:pw@host/db``); ``source``: where
-    it came from, for /health and error messages (``RUDDERLAB_DATABASE_URL`` or ``default``)."""
+    it came from, for /health and error messages (``RUDDERLAB_DATABASE_URL`` or ``default``); ``timeout_s``:
+    the deadline of every PostgreSQL call (``RUDDERLAB_DB_TIMEOUT_S``, default 5 s: engine.py)."""
 
     url: str
     source: str
+    timeout_s: float = DEFAULT_TIMEOUT_S
 
     @classmethod
     def from_env(cls, environ: Mapping[str, str] = os.environ) -> StoreSettings:
+        raw = environ.get(TIMEOUT_ENV, "").strip()
+        try:
+            timeout = float(raw) if raw else DEFAULT_TIMEOUT_S
+        except ValueError:
+            timeout = math.nan
+        if not (math.isfinite(timeout) and 0 < timeout <= 600):
+            raise ValueError(f"{TIMEOUT_ENV} must be a number of seconds in (0, 600], got {raw!r}")
         url = environ.get(URL_ENV, "").strip()
         if url:
-            return cls(url, URL_ENV)
-        return cls(sqlite_url(default_data_dir(environ) / SQLITE_FILE), "default")
+            return cls(url, URL_ENV, timeout)
+        return cls(sqlite_url(default_data_dir(environ) / SQLITE_FILE), "default", timeout)

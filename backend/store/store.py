@@ -6,10 +6,12 @@ from dataclasses import dataclass
 
 from sqlalchemy.engine import Engine
 
-from backend.store.engine import create_engine, describe, sqlite_path
+from backend.store.engine import create_engine, describe, is_read_only, sqlite_path
+from backend.store.errors import StoreUnavailable
 from backend.store.jobs import JobRepository
-from backend.store.migrate import migrate
+from backend.store.migrate import current, head, migrate
 from backend.store.settings import StoreSettings
+from backend.store.space import ensure_reserve
 from backend.store.studies import StudyRepository
 
 
@@ -20,17 +22,35 @@ class Store:
     jobs: JobRepository
 
     @classmethod
-    def open(cls, url: str | None = None, *, upgrade: bool = True) -> Store:
+    def open(cls, url: str | None = None, *, upgrade: bool = True, timeout_s: float | None = None) -> Store:
         """The store at ``url`` (default: :class:`StoreSettings` from the environment), migrated to head
-        unless ``upgrade`` is False. Raises :class:`~backend.store.errors.StoreUnavailable`."""
-        engine = create_engine(url if url is not None else StoreSettings.from_env().url)
+        unless ``upgrade`` is False (a read-only SQLite file is not: it must be at head already).
+        ``timeout_s``: the deadline of every PostgreSQL call (default ``RUDDERLAB_DB_TIMEOUT_S`` or 5 s).
+        Raises :class:`~backend.store.errors.StoreUnavailable`."""
+        conf = StoreSettings.from_env()
+        engine = create_engine(
+            url if url is not None else conf.url,
+            pg_timeout_s=timeout_s if timeout_s is not None else conf.timeout_s,
+        )
         try:
-            if upgrade:
+            if is_read_only(engine):
+                found = current(engine)
+                if found != head():
+                    raise StoreUnavailable(
+                        f"the database {describe(engine.url)} is read-only and at revision {found}; this "
+                        f"release needs {head()} (open it once where it can be written, to migrate it)"
+                    )
+            elif upgrade:
                 migrate(engine)
+            ensure_reserve(engine)  # room for a delete on a full disk (space.py)
         except BaseException:
             engine.dispose()
             raise
         return cls(engine, StudyRepository(engine), JobRepository(engine))
+
+    @property
+    def read_only(self) -> bool:
+        return is_read_only(self.engine)
 
     def describe(self) -> dict[str, str | None]:
         """For /health: the backend, the URL (password hidden) and the SQLite file if any."""

@@ -18,8 +18,9 @@ from sqlalchemy.dialects import postgresql, sqlite
 from sqlalchemy.engine import Connection, Engine
 
 from backend.store import clock
-from backend.store.engine import read, write
+from backend.store.engine import BULK_TIMEOUT_S, read, write
 from backend.store.schema import studies, study_results
+from backend.store.space import freeing
 
 STUDY_ID = re.compile(r"[0-9a-f]{16}")  # 16 lower-case hex characters of the request's SHA-256
 KINDS = ("run", "manoeuvre")
@@ -68,6 +69,7 @@ class StudyRecord:
     physics_digest: str
     runs: tuple[ResultInfo, ...]
     manoeuvres: tuple[ResultInfo, ...]
+    delete_token_sha256: str | None = None  # the creator's token's digest (null: admin only)
 
 
 @dataclass(frozen=True)
@@ -114,10 +116,11 @@ class StudyRepository:
         manoeuvres: Sequence[ResultIn],
         rudderlab_version: str,
         physics_digest: str,
+        delete_token_sha256: str | None = None,
     ) -> bool:
         """Store a study with its results in one transaction; True if it was new, False if a study with this
-        id was already there (then nothing is written: the first copy stays). Concurrent puts of one id
-        leave one study and never fail on each other."""
+        id was already there (then nothing is written: the first copy, and its creator's token, stay).
+        Concurrent puts of one id leave one study and never fail on each other."""
         check_id(study_id)
         row = {
             "id": study_id,
@@ -129,6 +132,7 @@ class StudyRepository:
             "n_manoeuvres": len(manoeuvres),
             "rudderlab_version": rudderlab_version,
             "physics_digest": physics_digest,
+            "delete_token_sha256": delete_token_sha256,
         }
         results = [
             {
@@ -146,7 +150,7 @@ class StudyRepository:
             for kind, items in (("run", runs), ("manoeuvre", manoeuvres))
             for i, r in enumerate(items)
         ]
-        with write(self.engine) as conn:
+        with write(self.engine, BULK_TIMEOUT_S) as conn:  # up to 2 million samples: the request deadline
             if not _insert_if_absent(conn, row):
                 return False
             if results:
@@ -176,6 +180,7 @@ class StudyRepository:
             physics_digest=s.physics_digest,
             runs=tuple(i for i in infos if i.kind == "run"),
             manoeuvres=tuple(i for i in infos if i.kind == "manoeuvre"),
+            delete_token_sha256=s.delete_token_sha256,
         )
 
     def get_result(self, study_id: str, kind: str, index: int) -> StoredResult | None:
@@ -215,12 +220,25 @@ class StudyRepository:
         items = [StudySummary(r.id, r.title, clock.utc(r.created_at), r.n_runs, r.n_manoeuvres) for r in rows]
         return items, int(total)
 
+    def token_digest(self, study_id: str) -> tuple[str | None] | None:
+        """``(digest of the study's delete token,)`` (the digest null for a study stored before tokens), or
+        None for an unknown study: one small read, without the study's results."""
+        check_id(study_id)
+        with read(self.engine) as conn:
+            row = conn.execute(
+                sa.select(studies.c.delete_token_sha256).where(studies.c.id == study_id)
+            ).one_or_none()
+        return None if row is None else (row[0],)
+
     def delete(self, study_id: str) -> bool:
         """Delete a study and its results; True if it existed."""
         check_id(study_id)
-        with write(self.engine) as conn:
-            # the results go with it (ON DELETE CASCADE; SQLite: foreign_keys is on for every connection)
-            return conn.execute(sa.delete(studies).where(studies.c.id == study_id)).rowcount == 1
+        # the results go with it (ON DELETE CASCADE; SQLite: foreign_keys is on for every connection); on a
+        # full disk too (space.py)
+        return freeing(
+            self.engine,
+            lambda conn: conn.execute(sa.delete(studies).where(studies.c.id == study_id)).rowcount == 1,
+        )
 
 
 def _insert_if_absent(conn: Connection, row: dict[str, object]) -> bool:

@@ -107,7 +107,11 @@ def test_a_study_stores_an_autopilot_run_and_a_course_change(client: httpx.Clien
     assert stored["series"] == direct["series"] and stored["controller"] == direct["controller"]
     m = client.get(f"/studies/{sid}/manoeuvres/0").json()["metrics"]
     assert m["course_change_overshoot_deg"] <= 1.0
-    assert client.delete(f"/studies/{sid}").status_code == 204
+    if resp.status_code == 201:  # stored by this test: its creator's token deletes it
+        token = resp.json()["delete_token"]
+        assert (
+            client.delete(f"/studies/{sid}", headers={"Authorization": f"Bearer {token}"}).status_code == 204
+        )
 
 
 def test_uncertainty_of_the_closed_loop(client: httpx.Client) -> None:

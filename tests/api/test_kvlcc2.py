@@ -410,4 +410,6 @@ def test_a_study_stores_kvlcc2_runs_and_manoeuvres(client: httpx.Client) -> None
         report = client.get(f"/studies/{sid}/report")
         assert report.status_code == 200 and "kvlcc2" in report.text
     finally:
-        assert client.delete(f"/studies/{sid}").status_code == 204
+        if resp.status_code == 201:  # stored by this test: its creator's token deletes it
+            owner = {"Authorization": f"Bearer {resp.json()['delete_token']}"}
+            assert client.delete(f"/studies/{sid}", headers=owner).status_code == 204

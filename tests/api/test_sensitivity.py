@@ -144,7 +144,9 @@ def test_cancel_sensitivity_job_stops_it(client: httpx.Client) -> None:
         post(client, {"vessel": "naval_vessel", "changes_percent": changes}).json()
     )
     poll(client, job.job_id, lambda j: j.runs_done > 0, timeout=60)
-    resp = client.delete(f"/sensitivity/{job.job_id}")
+    assert job.cancel_token is not None
+    owner = {"Authorization": f"Bearer {job.cancel_token}"}
+    resp = client.delete(f"/sensitivity/{job.job_id}", headers=owner)
     assert resp.status_code == 200, resp.text
     cancelled = SensitivityJob.model_validate(resp.json())
     assert cancelled.status == "cancelled" and 0 < cancelled.runs_done < cancelled.runs == 5402
@@ -155,7 +157,8 @@ def test_cancel_sensitivity_job_stops_it(client: httpx.Client) -> None:
     assert wait(client, small.job_id)[-1].status == "done"
     later = SensitivityJob.model_validate(client.get(f"/sensitivity/{job.job_id}").json())
     assert later.status == "cancelled" and later.runs_done == cancelled.runs_done
-    again = client.delete(f"/sensitivity/{job.job_id}")  # idempotent
+    assert later.cancel_token is None  # given once, in the 202
+    again = client.delete(f"/sensitivity/{job.job_id}", headers=owner)  # idempotent
     assert again.status_code == 200 and again.json()["status"] == "cancelled"
 
 
@@ -167,11 +170,12 @@ def test_create_sensitivity_too_many_pending_jobs_is_429(client: httpx.Client) -
         for _ in range(4):
             resp = post(client, big)
             assert resp.status_code == 202, resp.text
-            ids.append(resp.json()["job_id"])
+            ids.append((resp.json()["job_id"], resp.json()["cancel_token"]))
         check_error(post(client, big), 429, "mode", "at most 4")
     finally:
-        for job_id in reversed(ids):  # the queued ones first, so the running one is not followed by another
-            assert client.delete(f"/sensitivity/{job_id}").json()["status"] == "cancelled"
+        for job_id, token in reversed(ids):  # the queued first, so the running one is not followed by another
+            owner = {"Authorization": f"Bearer {token}"}
+            assert client.delete(f"/sensitivity/{job_id}", headers=owner).json()["status"] == "cancelled"
     assert post(client, {**big, "mode": "job", "changes_percent": [10]}).status_code == 202  # room again
 
 

@@ -48,7 +48,8 @@ def test_jobs_outlive_their_process(db_url: str) -> None:
     with backend_server(RUDDERLAB_DATABASE_URL=db_url) as (base, proc):
         small = httpx.post(f"{base}/api/v1/sensitivity", json=SMALL, timeout=30).json()["job_id"]
         done = poll(base, small, lambda j: j["status"] == "done")
-        running = httpx.post(f"{base}/api/v1/sensitivity", json=BIG, timeout=30).json()["job_id"]
+        created = httpx.post(f"{base}/api/v1/sensitivity", json=BIG, timeout=30).json()
+        running, owner = created["job_id"], {"Authorization": f"Bearer {created['cancel_token']}"}
         partial = poll(base, running, lambda j: j["rows_total"] > 0)
         proc.kill()  # a crash: no shutdown, no last write
         proc.wait()
@@ -63,7 +64,11 @@ def test_jobs_outlive_their_process(db_url: str) -> None:
         assert lost["status"] == "interrupted" and "stopped" in lost["message"]
         assert lost["rows_total"] >= partial["rows_total"] > 0 and lost["runs_done"] < lost["runs"] == 811
         assert lost["rows"][: partial["rows_total"]] == partial["rows"]
-        assert httpx.delete(f"{base}/api/v1/sensitivity/{running}").json()["status"] == "interrupted"
+        # the token outlives the process that gave it: it is in the database
+        assert (
+            httpx.delete(f"{base}/api/v1/sensitivity/{running}", headers=owner).json()["status"]
+            == "interrupted"
+        )
 
 
 def test_a_job_posted_to_one_process_is_polled_and_cancelled_from_another(db_url: str) -> None:
@@ -71,10 +76,12 @@ def test_a_job_posted_to_one_process_is_polled_and_cancelled_from_another(db_url
         backend_server(RUDDERLAB_DATABASE_URL=db_url) as (a, _),
         backend_server(RUDDERLAB_DATABASE_URL=db_url) as (b, _),
     ):
-        job_id = httpx.post(f"{a}/api/v1/sensitivity", json=BIG, timeout=30).json()["job_id"]
+        created = httpx.post(f"{a}/api/v1/sensitivity", json=BIG, timeout=30).json()
+        job_id, owner = created["job_id"], {"Authorization": f"Bearer {created['cancel_token']}"}
         seen_b = poll(b, job_id, lambda j: j["rows_total"] > 0)
         assert seen_b["runs"] == 811 and seen_b["status"] == "running"
-        cancelled = httpx.delete(f"{b}/api/v1/sensitivity/{job_id}", timeout=30).json()
+        assert httpx.delete(f"{b}/api/v1/sensitivity/{job_id}", timeout=30).status_code == 401
+        cancelled = httpx.delete(f"{b}/api/v1/sensitivity/{job_id}", headers=owner, timeout=30).json()
         assert cancelled["status"] == "cancelled" and 0 < cancelled["runs_done"] < 811
         seen_a = httpx.get(f"{a}/api/v1/sensitivity/{job_id}").json()
         assert seen_a["status"] == "cancelled" and seen_a["rows"] == cancelled["rows"]

@@ -44,11 +44,12 @@ def test_slow_run_does_not_stall_health(client: httpx.Client, api_url: str) -> N
     assert answered_while_busy >= 3
 
 
-def test_cors_allows_the_dashboard_origin_only(client: httpx.Client) -> None:
-    ok = client.get("/health", headers={"Origin": "http://127.0.0.1:8080"})
-    assert ok.headers.get("access-control-allow-origin") == "http://127.0.0.1:8080"
-    other = client.get("/health", headers={"Origin": "http://evil.example"})
-    assert "access-control-allow-origin" not in other.headers
+def test_cors_allows_no_origin_by_default(client: httpx.Client) -> None:
+    """The dashboard calls the API from Python (frontend/client.py), so no browser origin needs CORS, not
+    even the dashboard's: a page in its origin that ran a stranger's script could otherwise call it."""
+    for origin in ("http://127.0.0.1:8080", "http://evil.example"):
+        resp = client.get("/health", headers={"Origin": origin})
+        assert resp.status_code == 200 and "access-control-allow-origin" not in resp.headers
 
 
 def test_openapi_has_an_example_for_every_request_body(api_url: str) -> None:

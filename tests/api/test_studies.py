@@ -17,6 +17,7 @@ from typing import Any
 
 import httpx
 import numpy as np
+import orjson
 import pytest
 import scipy.io
 
@@ -89,7 +90,9 @@ def test_same_study_twice_has_one_id_and_one_row_however_it_is_spelled(client: h
     assert first.status_code == 201
     assert first.json()["id"] == canonical_id(body)
     again = client.post("/studies", json=body)
-    assert again.status_code == 200 and again.content == first.content
+    # the same bytes, but for the creator's token, given to the first poster only
+    assert again.status_code == 200 and again.json() == {**first.json(), "delete_token": None}
+    assert isinstance(first.json()["delete_token"], str)
     # the same study spelled otherwise: defaults written out, 10 for 10.0, keys in another order
     spelled = copy.deepcopy(body)
     spelled["runs"][0]["request"] = {
@@ -113,25 +116,31 @@ def test_concurrent_posts_of_one_new_study_store_one_row(client: httpx.Client) -
     assert {a.status_code for a in answers} <= {200, 201}
     assert [a.status_code for a in answers].count(201) == 1
     assert len({a.json()["id"] for a in answers}) == 1
-    assert len({a.content for a in answers}) == 1  # the same stored study, also created_at
+    # the same stored study, also created_at; the token only to the one that stored it
+    assert len({orjson.dumps({**a.json(), "delete_token": None}) for a in answers}) == 1
+    assert [a.json()["delete_token"] is not None for a in answers].count(True) == 1
+    assert all((a.json()["delete_token"] is not None) == (a.status_code == 201) for a in answers)
     assert client.get("/studies").json()["total"] == total + 1
 
 
 def test_list_pages_newest_first_and_delete(client: httpx.Client) -> None:
-    ids = []
+    ids, tokens = [], []
     for k in range(3):
         body = {"title": f"page {k} {uuid.uuid4().hex[:6]}", "runs": [{"label": "a", "request": STEP}]}
-        ids.append(client.post("/studies", json=body).json()["id"])
+        created = client.post("/studies", json=body).json()
+        ids.append(created["id"])
+        tokens.append(created["delete_token"])
     page = client.get("/studies", params={"limit": 2, "offset": 0}).json()
     assert [i["id"] for i in page["items"]] == ids[::-1][:2]
     assert page["limit"] == 2 and page["offset"] == 0 and page["total"] >= 3
     assert page["items"][0]["runs"] == 1 and page["items"][0]["manoeuvres"] == 0
     nxt = client.get("/studies", params={"limit": 2, "offset": 1}).json()
     assert nxt["items"][0]["id"] == ids[1]
-    assert client.delete(f"/studies/{ids[0]}").status_code == 204
+    owner = {"Authorization": f"Bearer {tokens[0]}"}
+    assert client.delete(f"/studies/{ids[0]}", headers=owner).status_code == 204
     assert client.get(f"/studies/{ids[0]}").status_code == 404
     assert client.get(f"/studies/{ids[0]}/runs/0").status_code == 404
-    again = client.delete(f"/studies/{ids[0]}")
+    again = client.delete(f"/studies/{ids[0]}", headers=owner)
     assert again.status_code == 404 and again.json()["errors"][0]["field"] == "study_id"
 
 

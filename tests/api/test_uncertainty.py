@@ -117,7 +117,8 @@ def test_a_job_gives_the_answer_at_once_would_and_can_be_cancelled(client: httpx
     while client.get(f"/uncertainty/{big_id}").json()["samples_done"] == 0:
         assert time.monotonic() < deadline, "the big job never finished a chunk"
         time.sleep(POLL_S)
-    stopped = client.delete(f"/uncertainty/{big_id}").json()
+    owner = {"Authorization": f"Bearer {big.json()['cancel_token']}"}
+    stopped = client.delete(f"/uncertainty/{big_id}", headers=owner).json()
     assert (
         stopped["status"] == "cancelled" and 0 < stopped["samples_done"] < 5000 and stopped["result"] is None
     )

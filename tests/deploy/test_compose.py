@@ -107,3 +107,21 @@ def test_compose_runs_a_dask_scheduler_and_two_workers_for_the_backend() -> None
     engine = engines.from_env({engines.DASK_ENV: env[engines.DASK_ENV]})
     assert isinstance(engine, engines.DaskEngine) and engine.address == "tcp://dask-scheduler:8786"
     assert services["backend"]["depends_on"]["dask-scheduler"]["condition"] == "service_healthy"
+
+
+def test_compose_backend_answers_to_the_name_the_dashboard_calls_it() -> None:
+    """The trusted-host list, read by the service's own reader, holds the host of the dashboard's backend
+    URL (a name the backend would otherwise answer 400), and no CORS origin is opened."""
+    from urllib.parse import urlsplit
+
+    from backend.api.security import SecuritySettings
+
+    services = load()["services"]
+    env = {k: str(v) for k, v in services["backend"]["environment"].items()}
+    conf = SecuritySettings.from_env(env)
+    command = services["frontend"]["command"]
+    api = next(a for a in command if a.startswith("http://backend"))
+    host = urlsplit(api).netloc
+    assert conf.host_allowed(host) and conf.host_allowed("localhost:8000")
+    assert not conf.host_allowed("evil.example")
+    assert conf.cors_origins == () and conf.admin_digest is None

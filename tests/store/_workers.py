@@ -33,6 +33,19 @@ def main(argv: list[str]) -> None:
         store.studies.get(str(kwargs["study_id"]))  # a connection is open before the race starts
         barrier()
         print("created" if store.studies.put(**kwargs) else "existing", flush=True)  # type: ignore[arg-type]
+    elif cmd == "create_jobs":  # race: create jobs until the limit refuses; prints how many were created
+        from backend.store import TooManyJobsError
+
+        store.jobs.list("sensitivity")  # a connection is open before the race starts
+        barrier()
+        created = 0
+        for _ in range(int(args[0])):
+            try:
+                store.jobs.create("sensitivity", "{}", data.VERSION, data.DIGEST, max_pending=int(args[1]))
+                created += 1
+            except TooManyJobsError:
+                pass
+        print(created, flush=True)
     elif cmd == "crash_put":  # die inside the put's transaction, after the study row, at the results
         kwargs = data.study(int(args[0]))
 

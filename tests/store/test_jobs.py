@@ -8,7 +8,7 @@ import threading
 import pytest
 import sqlalchemy as sa
 
-from backend.store import JobFinishedError, Store, UnknownJobError
+from backend.store import JobFinishedError, Store, TooManyJobsError, UnknownJobError
 from backend.store.jobs import process_owner
 from backend.store.schema import jobs
 from tests.store import data, procs
@@ -162,3 +162,17 @@ def test_job_left_by_an_earlier_process_with_our_pid_is_interrupted(store: Store
     with store.engine.begin() as conn:
         conn.execute(sa.update(jobs).where(jobs.c.id == job_id).values(owner=f"{host}:{pid}:earlier"))
     assert store.jobs.mark_interrupted() == (job_id,)
+
+
+def test_the_job_limit_holds_across_racing_processes(store: Store, db_url: str) -> None:
+    """Four processes released together, each creating jobs until refused, on a limit of 4: exactly 4 are
+    created in all (count and insert are one locked transaction, not a read and a later write)."""
+    created = procs.race(4, "create_jobs", db_url, "3", "4")
+    assert sum(int(n) for n in created) == 4
+    records, total = store.jobs.list("sensitivity")
+    assert total == 4 and all(r.status == "queued" for r in records)
+    with pytest.raises(TooManyJobsError, match="4 sensitivity jobs are queued or running"):
+        store.jobs.create("sensitivity", "{}", data.VERSION, data.DIGEST, max_pending=4)
+    store.jobs.request_cancel(records[0].id)  # an ended job frees its place
+    assert store.jobs.create("sensitivity", "{}", data.VERSION, data.DIGEST, max_pending=4).status == "queued"
+    assert store.jobs.create("uncertainty", "{}", data.VERSION, data.DIGEST, max_pending=4)  # per kind

@@ -19,7 +19,7 @@ def test_migrate_empty_database_to_head_matches_the_schema(db_url: str) -> None:
     engine = create_engine(db_url)
     try:
         assert current(engine) is None
-        assert migrate(engine) == head() == "0001"
+        assert migrate(engine) == head() == "0002"
         assert current(engine) == head()
         assert set(sa.inspect(engine).get_table_names()) == TABLES
         with engine.connect() as conn:  # the revision creates what schema.py declares, nothing more or less

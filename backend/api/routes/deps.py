@@ -8,6 +8,7 @@ from fastapi import Depends, Request
 from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, ValidationError
 
+from backend.api import security
 from backend.api.compute import Gate
 from shared_models import ErrorBody
 
@@ -62,4 +63,13 @@ ERRORS: dict[int | str, dict[str, Any]] = {
         "computation passed its deadline.",
         "headers": {"Retry-After": {"description": "Seconds to wait", "schema": {"type": "integer"}}},
     },
+}
+
+
+BearerDep = security.BearerDep
+SecurityDep = Annotated[security.SecuritySettings, Depends(security.settings)]
+
+TOKEN_ERRORS: dict[int | str, dict[str, Any]] = {
+    401: {"model": ErrorBody, "description": "No `Authorization: Bearer <token>` header."},
+    403: {"model": ErrorBody, "description": "A token that is neither its creator's nor the admin's."},
 }

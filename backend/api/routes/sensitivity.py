@@ -8,9 +8,9 @@ from fastapi import APIRouter, Depends, Path, Query, Request
 from fastapi.responses import JSONResponse, Response
 from starlette.concurrency import run_in_threadpool
 
-from backend.api import errors, jobs
+from backend.api import errors, jobs, security
 from backend.api.convert import sensitivity as convert
-from backend.api.routes.deps import ERRORS, GateDep, body_doc, parse
+from backend.api.routes.deps import ERRORS, TOKEN_ERRORS, BearerDep, GateDep, SecurityDep, body_doc, parse
 from backend.ships import sensitivity, work
 from shared_models import ErrorBody
 from shared_models.sensitivity import (
@@ -92,11 +92,12 @@ async def create_sensitivity(request: Request, reg: JobsDep, conf: SettingsDep, 
     if isinstance(outcome, bytes):
         return Response(outcome, media_type="application/json")
     study, rank_by, stored_request = outcome
+    token = security.new_token()
     try:  # a few small writes to the store: in a thread, never on the event loop
-        job = await run_in_threadpool(reg.submit, study, rank_by, stored_request)
+        job = await run_in_threadpool(reg.submit, study, rank_by, stored_request, security.digest(token))
     except jobs.JobsFullError as err:
         raise errors.field_error(429, "mode", f"{err}; retry later or cancel a job") from None
-    view = _job(reg, job, job.id)
+    view = _job(reg, job, job.id).model_copy(update={"cancel_token": token})  # given once, here
     return JSONResponse(
         status_code=202,
         content=view.model_dump(mode="json"),
@@ -134,13 +135,22 @@ def get_sensitivity_job(
 
 @router.delete(
     "/{job_id}",
-    summary="Cancel a sensitivity job",
+    summary="Cancel a sensitivity job (its creator's token, or the admin's)",
     description="Stops a queued or running job (within one chunk of runs; the rows computed so far are "
     "kept), whichever server process on the database runs it, and returns it; a finished job is returned "
-    "unchanged. It stays readable until it expires.",
-    responses={404: {"model": ErrorBody}},
+    "unchanged. It stays readable until it expires. Needs `Authorization: Bearer <cancel_token>` (the "
+    "202 answer's) or the admin token: 401 without, 403 with another.",
+    responses={404: {"model": ErrorBody}, **TOKEN_ERRORS},
 )
-def cancel_sensitivity_job(job_id: JobId, reg: JobsDep) -> SensitivityJob:
+def cancel_sensitivity_job(
+    job_id: JobId, reg: JobsDep, token: BearerDep, conf: SecurityDep
+) -> SensitivityJob:
+    current = reg.get(job_id, rows_from=2**31 - 1)
+    if current is None:
+        raise errors.field_error(
+            404, "job_id", f"no sensitivity job {job_id!r} (unknown, or finished and expired)"
+        )
+    security.authorize(conf, token, current.cancel_token_sha256, "cancelling this job")
     view = reg.cancel(job_id)
     if view is not None and view.status not in jobs.FINISHED:
         reg.wait(job_id, CANCEL_WAIT_S)

@@ -8,13 +8,13 @@ from typing import Annotated
 
 from fastapi import APIRouter, Depends, Header, Path, Query, Request
 from fastapi.responses import HTMLResponse, JSONResponse, Response
+from starlette.concurrency import run_in_threadpool
 
-from backend.api import errors, report
+from backend.api import errors, report, security
 from backend.api.convert import studies as convert
-from backend.api.routes.deps import ERRORS, GateDep, body_doc, parse
+from backend.api.routes.deps import ERRORS, TOKEN_ERRORS, BearerDep, GateDep, SecurityDep, body_doc, parse
 from backend.api.storage import StoreHandle
-from backend.ships import work
-from backend.store import Store
+from backend.store import Store, StudyRecord
 from backend.store import clock as store_clock
 from shared_models import ErrorBody
 from shared_models.studies import STUDY_ID_PATTERN, Study, StudyList, StudyRequest
@@ -73,7 +73,7 @@ def checked_id(
     ],
 ) -> str:
     """The path's study id, or 422 saying what an id looks like."""
-    if STUDY_ID.match(study_id) is None:
+    if STUDY_ID.fullmatch(study_id) is None:  # fullmatch: "$" would also match before a final newline
         raise errors.field_error(
             422,
             "study_id",
@@ -123,16 +123,24 @@ async def create_study(request: Request, gate: GateDep) -> Response:
     raw = await request.body()
     handle: StoreHandle = request.app.state.store
     base, dash = api_base(request), dashboard_url()
+    # the database is called outside the compute gate, in the thread pool: a slow or stalled database
+    # (bounded by its own deadline, backend/store/engine.py) never holds a compute slot
 
-    def compute(budget: work.Budget) -> tuple[int, str, bytes]:
-        body = parse(StudyRequest, raw)
+    def look_up() -> tuple[StudyRequest, str, str, StudyRecord | None]:
+        body = parse(StudyRequest, raw)  # 0.1 s for 2 MB: off the event loop
         canonical = convert.canonical(body)
         sid = convert.study_id(canonical)
-        st = handle.get()
-        record = st.studies.get(sid)
-        status = 200
-        if record is None:  # computed once; a concurrent POST of the same study stores nothing twice
-            done = convert.compute(body, budget)
+        return body, canonical, sid, handle.get().studies.get(sid)
+
+    body, canonical, sid, record = await run_in_threadpool(look_up)
+    token: str | None = None
+    status = 200
+    if record is None:  # computed once; a concurrent POST of the same study stores nothing twice
+        done = await gate.run(request, lambda budget: convert.compute(body, budget))
+        fresh = security.new_token()
+
+        def put() -> tuple[bool, StudyRecord | None]:
+            st = handle.get()
             new = st.studies.put(
                 sid,
                 canonical,
@@ -143,14 +151,21 @@ async def create_study(request: Request, gate: GateDep) -> Response:
                 done.manoeuvres,
                 convert.VERSION,
                 convert.DIGEST,
+                delete_token_sha256=security.digest(fresh),
             )
-            status = 201 if new else 200
-            record = st.studies.get(sid)
-            if record is None:  # deleted between the put and this read
-                raise _missing(sid, " (deleted while it was being stored)")
-        return status, sid, convert.study(record, base, dash).model_dump_json().encode()
+            return new, st.studies.get(sid)
 
-    status, sid, content = await gate.run(request, compute)
+        new, record = await run_in_threadpool(put)
+        status, token = (201, fresh) if new else (200, None)  # the creator's, once: a twin is not its creator
+        if record is None:  # deleted between the put and this read
+            raise _missing(sid, " (deleted while it was being stored)")
+    stored = record
+
+    def render() -> bytes:
+        study = convert.study(stored, base, dash).model_copy(update={"delete_token": token})
+        return study.model_dump_json().encode()
+
+    content = await run_in_threadpool(render)
     return Response(
         content,
         status_code=status,
@@ -257,9 +272,19 @@ def get_study_report(study_id: StudyId, st: StoreDep) -> HTMLResponse:
 
 
 @router.delete(
-    "/{study_id}", summary="Delete a study and its results", status_code=204, responses=STORE_ERRORS
+    "/{study_id}",
+    summary="Delete a study and its results (its creator's token, or the admin's)",
+    description="Needs `Authorization: Bearer <delete_token>` (the token the 201 answer gave its creator) "
+    "or the admin token (RUDDERLAB_ADMIN_TOKEN): 401 without a token, 403 with another. A study stored "
+    "before tokens existed can be deleted with the admin token only.",
+    status_code=204,
+    responses={**STORE_ERRORS, **TOKEN_ERRORS},
 )
-def delete_study(study_id: StudyId, st: StoreDep) -> Response:
+def delete_study(study_id: StudyId, st: StoreDep, token: BearerDep, conf: SecurityDep) -> Response:
+    owner = st.studies.token_digest(study_id)
+    if owner is None:
+        raise _missing(study_id)
+    security.authorize(conf, token, owner[0], "deleting this study")
     if not st.studies.delete(study_id):
         raise _missing(study_id)
     return Response(status_code=204)

@@ -9,10 +9,10 @@ from fastapi import APIRouter, Depends, Path, Request
 from fastapi.responses import JSONResponse, Response
 from starlette.concurrency import run_in_threadpool
 
-from backend.api import errors, jobs
+from backend.api import errors, jobs, security
 from backend.api.convert import uncertainty as convert
 from backend.api.engines import Engine
-from backend.api.routes.deps import ERRORS, GateDep, body_doc, parse
+from backend.api.routes.deps import ERRORS, TOKEN_ERRORS, BearerDep, GateDep, SecurityDep, body_doc, parse
 from backend.ships import uncertainty, work
 from backend.store import JobRecord
 from shared_models import ErrorBody
@@ -107,11 +107,12 @@ async def create_uncertainty(request: Request, reg: JobsDep, eng: EngineDep, gat
     if isinstance(outcome, bytes):
         return Response(outcome, media_type="application/json")
     stored, samples = outcome
+    token = security.new_token()
     try:
-        record = await run_in_threadpool(reg.submit, stored, samples)
+        record = await run_in_threadpool(reg.submit, stored, samples, security.digest(token))
     except jobs.JobsFullError as err:
         raise errors.field_error(429, "mode", f"{err}; retry later or cancel a job") from None
-    view = job_view(reg, record, record.id)
+    view = job_view(reg, record, record.id).model_copy(update={"cancel_token": token})  # given once, here
     return JSONResponse(
         status_code=202,
         content=view.model_dump(mode="json"),
@@ -143,8 +144,23 @@ def get_uncertainty_job(job_id: JobId, reg: JobsDep) -> UncertaintyJob:
     return job_view(reg, reg.get(job_id), job_id)
 
 
-@router.delete("/{job_id}", summary="Cancel an uncertainty job", responses={404: {"model": ErrorBody}})
-def cancel_uncertainty_job(job_id: JobId, reg: JobsDep) -> UncertaintyJob:
+@router.delete(
+    "/{job_id}",
+    summary="Cancel an uncertainty job (its creator's token, or the admin's)",
+    description="Stops a queued or running job, whichever server process on the database runs it. Needs "
+    "`Authorization: Bearer <cancel_token>` (the 202 answer's) or the admin token: 401 without, 403 with "
+    "another.",
+    responses={404: {"model": ErrorBody}, **TOKEN_ERRORS},
+)
+def cancel_uncertainty_job(
+    job_id: JobId, reg: JobsDep, token: BearerDep, conf: SecurityDep
+) -> UncertaintyJob:
+    current = reg.get(job_id)
+    if current is None:
+        raise errors.field_error(
+            404, "job_id", f"no uncertainty job {job_id!r} (unknown, or finished and expired)"
+        )
+    security.authorize(conf, token, current.cancel_token_sha256, "cancelling this job")
     record = reg.cancel(job_id)
     if record is not None and not record.ended:
         reg.wait(job_id, CANCEL_WAIT_S)

@@ -1,0 +1,219 @@
+"""Who may do what, and what a browser may do with the service's answers (docs/service.md, "Who may do what").
+
+- **Tokens.** Reading, running and creating are open. Destroying or cancelling is not: whatever someone
+  creates (a study, a job) comes back with a random token, given once, to its creator; the store keeps only
+  its SHA-256. ``DELETE`` (or a job's cancel) needs ``Authorization: Bearer <token>``, that token or the
+  admin token (``RUDDERLAB_ADMIN_TOKEN``; unset: no admin). 401 without a token, 403 with a wrong one.
+  Tokens are compared in constant time (:func:`hmac.compare_digest` on the digests).
+- **Browsers.** :class:`BrowserGuard`, an ASGI middleware: a request whose ``Host`` is not on the trusted
+  list (``RUDDERLAB_ALLOWED_HOSTS``) is answered 400 (DNS rebinding: a page of another site that resolves
+  its own name to this machine), a body-carrying request that is not ``application/json`` is answered 415
+  (a cross-site form post is ``text/plain`` or a form type and needs no CORS preflight; JSON does), and
+  every answer carries ``X-Content-Type-Options: nosniff`` and a Content-Security-Policy (an HTML page gets
+  one that runs no script at all; the API docs page its own, with hashes of FastAPI's inline scripts).
+  CORS itself (``app.py``) allows no origin unless ``RUDDERLAB_CORS_ORIGINS`` names some: the dashboard
+  calls the API from Python, never from the browser.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import hmac
+import os
+import secrets
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Annotated
+
+import orjson
+from fastapi import Depends, Request
+from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+from backend.api import errors
+
+ADMIN_TOKEN_ENV = "RUDDERLAB_ADMIN_TOKEN"
+ALLOWED_HOSTS_ENV = "RUDDERLAB_ALLOWED_HOSTS"
+BOUND_HOST_ENV = "RUDDERLAB_HOST"  # set by ``python -m backend`` to its --host
+CORS_ENV = "RUDDERLAB_CORS_ORIGINS"
+TOKEN_BYTES = (
+    32  # 256 random bits: a token cannot be guessed, so one SHA-256 (no salt, no stretching) suffices
+)
+MIN_ADMIN_TOKEN = 16
+
+# an HTML page of the service (the study report) runs no script and loads nothing from elsewhere
+HTML_CSP = (
+    "default-src 'none'; style-src 'unsafe-inline'; img-src data:; base-uri 'none'; form-action 'none'; "
+    "frame-ancestors 'none'"
+)
+OTHER_CSP = "default-src 'none'; frame-ancestors 'none'"  # JSON, CSV, .mat: nothing to run or embed
+JSON_TYPES = ("application/json",)
+BODY_METHODS = (b"POST", b"PUT", b"PATCH")
+
+
+def new_token() -> str:
+    """A fresh random token (43 URL-safe characters)."""
+    return secrets.token_urlsafe(TOKEN_BYTES)
+
+
+def digest(token: str) -> str:
+    """The hex SHA-256 the store keeps of a token."""
+    return hashlib.sha256(token.encode("utf-8", "surrogatepass")).hexdigest()
+
+
+@dataclass(frozen=True)
+class SecuritySettings:
+    """``admin_digest``: SHA-256 of the admin token (None: no admin); ``allowed_hosts``: the ``Host`` names
+    served (``*`` anywhere in it: any); ``cors_origins``: the origins a browser page may call from."""
+
+    admin_digest: str | None = None
+    allowed_hosts: tuple[str, ...] = ("127.0.0.1", "localhost", "::1")
+    cors_origins: tuple[str, ...] = ()
+
+    @classmethod
+    def from_env(cls, environ: Mapping[str, str] = os.environ) -> SecuritySettings:
+        admin = environ.get(ADMIN_TOKEN_ENV, "")
+        if admin and len(admin) < MIN_ADMIN_TOKEN:
+            raise ValueError(
+                f"{ADMIN_TOKEN_ENV} must be at least {MIN_ADMIN_TOKEN} characters (a guessable admin token "
+                "would let anyone delete anything); unset it for no admin"
+            )
+        raw_hosts = environ.get(ALLOWED_HOSTS_ENV, "").strip()
+        if raw_hosts:
+            hosts = tuple(h.strip().lower() for h in raw_hosts.split(",") if h.strip())
+        else:
+            bound = environ.get(BOUND_HOST_ENV, "").strip().lower()
+            defaults = cls.allowed_hosts
+            hosts = defaults if not bound or bound in ("0.0.0.0", "::") else (bound, *defaults)
+        origins = tuple(o.strip() for o in environ.get(CORS_ENV, "").split(",") if o.strip())
+        return cls(digest(admin) if admin else None, hosts, origins)
+
+    def host_allowed(self, host_header: str) -> bool:
+        if "*" in self.allowed_hosts:
+            return True
+        host = host_header.strip().lower()
+        if host.startswith("["):  # [::1]:8000
+            host = host[1 : host.find("]")] if "]" in host else host
+        elif host.count(":") == 1:
+            host = host.partition(":")[0]
+        return host.rstrip(".") in self.allowed_hosts
+
+
+_BEARER = HTTPBearer(
+    auto_error=False,
+    scheme_name="creator or admin token",
+    description="The `delete_token` / `cancel_token` its creator was given in the 201/202 answer, or the "
+    "admin token (RUDDERLAB_ADMIN_TOKEN). Only deleting and cancelling need one.",
+)
+
+
+def bearer(
+    credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(_BEARER)],
+) -> str | None:
+    """The token of an ``Authorization: Bearer <token>`` header (None: no such header)."""
+    return None if credentials is None else credentials.credentials
+
+
+BearerDep = Annotated[str | None, Depends(bearer)]
+
+
+def settings(request: Request) -> SecuritySettings:
+    conf: SecuritySettings = request.app.state.security
+    return conf
+
+
+def authorize(conf: SecuritySettings, token: str | None, owner_digest: str | None, what: str) -> None:
+    """Nothing if ``token`` is the owner's (``owner_digest``) or the admin's; else 401 (none given) or 403."""
+    if token is None:
+        raise errors.ApiError(
+            401,
+            f"authorization: {what} needs its token: send 'Authorization: Bearer <token>' with the token "
+            "its creator was given, or the admin token",
+            [{"field": "authorization", "message": "no bearer token"}],
+            {"WWW-Authenticate": 'Bearer realm="rudderlab"'},
+        )
+    given = digest(token)
+    ok = False
+    # both compared, always, in constant time: the time taken says nothing about which matched
+    for expected in (owner_digest, conf.admin_digest):
+        if expected is not None and hmac.compare_digest(given, expected):
+            ok = True
+    if not ok:
+        raise errors.ApiError(
+            403,
+            f"authorization: this token does not allow {what} (only its creator's token or the admin token "
+            "does)",
+            [{"field": "authorization", "message": "wrong token"}],
+            {"WWW-Authenticate": 'Bearer realm="rudderlab", error="invalid_token"'},
+        )
+
+
+def _refuse(status: int, field: str, message: str) -> tuple[Message, Message]:
+    body = orjson.dumps({"detail": f"{field}: {message}", "errors": [{"field": field, "message": message}]})
+    start: Message = {
+        "type": "http.response.start",
+        "status": status,
+        "headers": [
+            (b"content-type", b"application/json"),
+            (b"content-length", str(len(body)).encode()),
+        ],
+    }
+    return start, {"type": "http.response.body", "body": body}
+
+
+class BrowserGuard:
+    """Trusted hosts (400), JSON bodies only (415), and nosniff + a CSP on every answer (module doc)."""
+
+    def __init__(self, app: ASGIApp, conf: SecuritySettings) -> None:
+        self.app = app
+        self.conf = conf
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        headers = dict(scope.get("headers", []))
+
+        async def send_secured(message: Message) -> None:
+            if message["type"] == "http.response.start":
+                out = list(message.get("headers", []))
+                names = {k.lower() for k, _ in out}
+                ctype = next((v for k, v in out if k.lower() == b"content-type"), b"")
+                if b"content-security-policy" not in names:
+                    csp = HTML_CSP if ctype.startswith(b"text/html") else OTHER_CSP
+                    out.append((b"content-security-policy", csp.encode()))
+                if b"x-content-type-options" not in names:
+                    out.append((b"x-content-type-options", b"nosniff"))
+                message = {**message, "headers": out}
+            await send(message)
+
+        host = headers.get(b"host", b"").decode("latin-1")
+        if not self.conf.host_allowed(host):
+            allowed = ", ".join(self.conf.allowed_hosts)
+            for m in _refuse(
+                400,
+                "host",
+                f"this service does not answer to the host name {errors.shorten(host)!r} (it answers to: "
+                f"{allowed}; RUDDERLAB_ALLOWED_HOSTS sets them)",
+            ):
+                await send_secured(m)
+            return
+        if scope.get("method", "").encode() in BODY_METHODS and _has_body(headers):
+            ctype = headers.get(b"content-type", b"").decode("latin-1").partition(";")[0].strip().lower()
+            if ctype not in JSON_TYPES and not ctype.endswith("+json"):
+                shown = errors.shorten(ctype) if ctype else "none"
+                for m in _refuse(
+                    415,
+                    "content-type",
+                    f"the body must be JSON: send 'Content-Type: application/json' (got {shown})",
+                ):
+                    await send_secured(m)
+                return
+        await self.app(scope, receive, send_secured)
+
+
+def _has_body(headers: Mapping[bytes, bytes]) -> bool:
+    length = headers.get(b"content-length")
+    if length is not None:
+        return length.strip() != b"0"
+    return b"transfer-encoding" in headers
