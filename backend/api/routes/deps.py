@@ -56,6 +56,7 @@ ERRORS: dict[int | str, dict[str, Any]] = {
     404: {"model": ErrorBody, "description": "Unknown vessel (the message lists the known ids)."},
     408: {"model": ErrorBody, "description": "The request body did not arrive within 30 s."},
     413: {"model": ErrorBody, "description": "Request body over 2 MB."},
+    415: {"model": ErrorBody, "description": "A body that is not JSON (Content-Type application/json)."},
     422: {"model": ErrorBody, "description": "Invalid input, or work beyond a published limit."},
     503: {
         "model": ErrorBody,
