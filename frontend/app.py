@@ -1,39 +1,16 @@
-"""The viser server: a :class:`~frontend.session.Session` per browser tab, talking to the backend by REST."""
+"""The viser server: a :class:`~frontend.session.Session` per browser tab, talking to the backend by REST;
+its HTTP answers shaped by :mod:`frontend.web`."""
 
 from __future__ import annotations
 
-import re
 import threading
-import urllib.parse
 
 import viser
 
 from frontend.client import ApiError, RudderLabClient
 from frontend.session import Session
+from frontend.web import secure, study_from_path
 from shared_models import VesselSummary
-
-STUDY_ID = re.compile(r"[0-9a-f]{16}")
-
-# A link ``/?study={id}`` opens that study. viser's page connects its websocket to the page's address without
-# the query, so the server would never see the id: this element's script (an image that fails to load runs
-# its onerror, the one way viser's HTML element runs code) reloads the page once with viser's own
-# ``websocket`` parameter carrying the query, and the server reads the id from the websocket's request path.
-STUDY_LINK_HTML = (
-    '<img src="data:," alt="" style="display:none" onerror="(function(){'
-    "var q=new URLSearchParams(location.search),s=q.get('study');"
-    "if(s&&!q.has('websocket')){var ws=(location.protocol==='https:'?'wss://':'ws://')+location.host+"
-    "location.pathname.replace(/[/]$/,'')+'/?study='+encodeURIComponent(s);"
-    "location.replace(location.pathname+'?study='+encodeURIComponent(s)+'&websocket='+encodeURIComponent(ws));}"
-    '})()">'
-)
-
-
-def study_from_path(path: str | None) -> str | None:
-    """The study id of a websocket request path ``/?study=0123456789abcdef`` (None: none, or malformed)."""
-    if not path or "?" not in path:
-        return None
-    values = urllib.parse.parse_qs(path.partition("?")[2]).get("study", [])
-    return values[0] if values and STUDY_ID.fullmatch(values[0]) else None
 
 
 class Dashboard:
@@ -41,6 +18,8 @@ class Dashboard:
         self.api = RudderLabClient(api_url)
         self.host = host
         self.server = viser.ViserServer(host=host, port=port, label="RudderLab")
+        # at once: the policy, the headers and the study pages (frontend/web.py) before anyone has the URL
+        self.csp = secure(self.server)
         self.server.gui.configure_theme(show_share_button=False)
         self.sessions: dict[int, Session] = {}
         self._lock = threading.Lock()
@@ -76,7 +55,7 @@ class Dashboard:
         return None if self.host in ("0.0.0.0", "::") else f"http://{self.host}:{self.port}"
 
     def _connect(self, client: viser.ClientHandle) -> None:
-        client.gui.add_html(STUDY_LINK_HTML)
+        # a study's page (/study/ID/, where /?study=ID is sent) connects its websocket to /study/ID
         study = study_from_path(self._request_path(client))
         session = Session(client, self.api, self._vessels(), study_id=study, dashboard_url=self.url)
         with self._lock:

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 import viser
 
-from frontend.app import study_from_path
 from frontend.client import RudderLabClient
 from frontend.session import Session
 from frontend.state import settings_from_request, to_request
+from frontend.web import study_from_path
 from tests.frontend.test_session import wait_for
 
 
@@ -31,10 +31,15 @@ def new_session(api: RudderLabClient, study_id: str | None = None) -> tuple[Sess
 
 
 def test_study_link_path_parsing() -> None:
-    assert study_from_path("/?study=0123456789abcdef") == "0123456789abcdef"
-    assert study_from_path("/?websocket=x&study=0123456789abcdef") == "0123456789abcdef"
+    """A study's page /study/ID/ connects its websocket to /study/ID: the id comes from that path only."""
+    assert study_from_path("/study/0123456789abcdef") == "0123456789abcdef"
+    assert study_from_path("/study/0123456789abcdef/") == "0123456789abcdef"
+    assert study_from_path("/study/0123456789abcdef/?darkMode=") == "0123456789abcdef"
     assert study_from_path("/") is None and study_from_path(None) is None
-    assert study_from_path("/?study=XYZ") is None and study_from_path("/?study=0123456789abcdef0") is None
+    # the old query form reaches the server only as a page request (redirected), never as a websocket
+    assert study_from_path("/?study=0123456789abcdef") is None
+    assert study_from_path("/study/XYZ") is None and study_from_path("/study/0123456789abcdef0") is None
+    assert study_from_path("/study/0123456789abcdef/../x") is None
 
 
 def test_settings_round_trip_through_a_request() -> None:
