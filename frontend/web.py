@@ -167,8 +167,13 @@ def _page_request(
 
 def _headers(csp: str, connection: ServerConnection, request: Request, response: Response) -> None:
     """Our ``process_response``: the policy and the other headers on every answer, the page, a file, a
-    404, a redirect and the websocket's 101 alike."""
-    for name, value in {"Content-Security-Policy": csp, **SECURITY_HEADERS}.items():
+    404, a redirect and the websocket's 101 alike. An answer that is not the websocket's also says
+    ``Connection: close``: websockets closes the connection after it, and a client that kept it alive
+    for its next request would find it gone."""
+    headers = {"Content-Security-Policy": csp, **SECURITY_HEADERS}
+    if response.status_code != http.HTTPStatus.SWITCHING_PROTOCOLS:
+        headers["Connection"] = "close"
+    for name, value in headers.items():
         if name in response.headers:
             del response.headers[name]
         response.headers[name] = value

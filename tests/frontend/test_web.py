@@ -47,6 +47,8 @@ def assert_secured(resp: httpx.Response, csp: str) -> None:
     assert resp.headers.get_list("content-security-policy") == [csp], resp.url
     for name, value in HEADERS.items():
         assert resp.headers.get_list(name) == [value], (resp.url, name)
+    # websockets closes the connection after an HTTP answer: the client must not keep it for the next
+    assert resp.headers.get_list("connection") == ["close"], resp.url
 
 
 def test_the_policy_trusts_viser_s_own_scripts_only() -> None:
@@ -89,6 +91,7 @@ def test_the_websocket_handshake_carries_the_headers(dash: Dashboard) -> None:
         assert ws.response is not None and ws.response.status_code == 101
         assert ws.response.headers["Content-Security-Policy"] == dash.csp
         assert ws.response.headers["X-Content-Type-Options"] == "nosniff"
+        assert ws.response.headers["Connection"] == "Upgrade"
         with pytest.raises(ConnectionClosed):  # viser refuses a client without its version
             ws.recv(timeout=30)
     assert not dash.sessions
