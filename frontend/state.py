@@ -468,9 +468,14 @@ class SessionState:
     study_progress: list[float] = field(default_factory=list)  # progress seen while the last study ran
     study_bars: list[tuple[str, list[float]]] = field(default_factory=list)  # (parameter, changes) a row
     study_job: str | None = None
+    study_job_token: str | None = None  # its cancel token
     uncertainty: UncertaintyResponse | None = None  # the last Monte Carlo study's answer
     uncertainty_request: UncertaintyRequest | None = None  # ... and its request
     uncertainty_job: str | None = None  # the job running now
+    uncertainty_job_token: str | None = None  # ... and its cancel token
+    # the delete token of every study this tab stored (by id), given once by the POST that stored it. The
+    # tokens live here only: never in a GUI element (the page), never in another tab's session
+    delete_tokens: dict[str, str] = field(default_factory=dict)
     uncertainty_progress: list[float] = field(default_factory=list)
     playback: Playback = field(default_factory=Playback)
     runs_done: int = 0

@@ -15,7 +15,7 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 
-from frontend.client import ApiError, RudderLabClient
+from frontend.client import ApiError, RudderLabClient, cancel_token, delete_token
 from frontend.notices import Notices
 from frontend.state import Events, SessionState, Settings, describe, run_from, to_request
 from shared_models.linearization import LinearizationRequest
@@ -27,6 +27,10 @@ from shared_models.uncertainty import UncertaintyJob, UncertaintyRequest
 DEBOUNCE_S = 0.05  # coalesce a burst of slider updates (the browser sends one per ~50 ms)
 RETRY_S = 2.0
 POLL_S = 0.2  # a sensitivity job's progress
+
+
+def not_ours(study_id: str) -> str:
+    return f"Study {study_id} was not saved in this tab: only its creator or the admin can delete it."
 
 
 class Worker:
@@ -254,10 +258,17 @@ class Worker:
         return True
 
     def cancel_study(self) -> None:
-        job = self.state.study_job
+        """Cancel this tab's running sensitivity job, with the cancel token its 202 gave."""
+        job, token = self.state.study_job, self.state.study_job_token
         if job is not None:
-            with contextlib.suppress(ApiError):
-                self.api.cancel_sensitivity(job)
+            self._cancel(lambda: self.api.cancel_sensitivity(job, token), "Cancelling the study failed")
+
+    def _cancel(self, cancel: Callable[[], object], refused: str) -> None:
+        try:
+            cancel()
+        except ApiError as err:
+            if err.status != 404:  # 404: the job is gone already, nothing to cancel
+                self.notices.failed(err, refused=refused)
 
     def _study(self, request: Callable[[], SensitivityRequest]) -> None:
         st = self.state
@@ -266,6 +277,8 @@ class Worker:
             st.study_progress = []
             self.events.emit("study_started")
             answer = self.api.sensitivity(req)
+            if isinstance(answer, SensitivityJob):  # the 202 that started it: the only one with its token
+                st.study_job_token = cancel_token(answer)
             while isinstance(answer, SensitivityJob) and answer.status in ("queued", "running"):
                 st.study_job = answer.job_id
                 st.study_progress.append(answer.progress)
@@ -286,7 +299,7 @@ class Worker:
         except Exception as err:
             self.events.emit("study_failed", self.notices.failed(err, refused="The study failed"))
         finally:
-            st.study_job = None
+            st.study_job = st.study_job_token = None
             self._study_busy.release()
             self.events.emit("study_done")
 
@@ -305,10 +318,10 @@ class Worker:
         return True
 
     def cancel_uncertainty(self) -> None:
-        job = self.state.uncertainty_job
+        """Cancel this tab's running Monte Carlo job, with the cancel token its 202 gave."""
+        job, token = self.state.uncertainty_job, self.state.uncertainty_job_token
         if job is not None:
-            with contextlib.suppress(ApiError):
-                self.api.cancel_uncertainty(job)
+            self._cancel(lambda: self.api.cancel_uncertainty(job, token), "Cancelling the study failed")
 
     def _uncertainty(self, request: Callable[[], UncertaintyRequest]) -> None:
         st = self.state
@@ -317,6 +330,8 @@ class Worker:
             st.uncertainty_progress = []
             self.events.emit("uncertainty_started")
             answer = self.api.uncertainty(req)
+            if isinstance(answer, UncertaintyJob):  # the 202 that started it: the only one with its token
+                st.uncertainty_job_token = cancel_token(answer)
             while isinstance(answer, UncertaintyJob) and answer.status in ("queued", "running"):
                 st.uncertainty_job = answer.job_id
                 st.uncertainty_progress.append(answer.progress)
@@ -341,7 +356,7 @@ class Worker:
                 "uncertainty_failed", self.notices.failed(err, refused="The uncertainty study failed")
             )
         finally:
-            st.uncertainty_job = None
+            st.uncertainty_job = st.uncertainty_job_token = None
             self._uncertainty_busy.release()
             self.events.emit("uncertainty_done")
 
@@ -359,11 +374,48 @@ class Worker:
 
         def save() -> None:
             try:
-                self.events.emit("study_saved", self.api.create_study(request()))
+                study = self.api.create_study(request())
+                token = delete_token(study)  # a new study (201); stored before (200): none, keep ours
+                if token is not None:
+                    with self.state.lock:
+                        self.state.delete_tokens[study.id] = token
+                self.events.emit("study_saved", study)
             except Exception as err:
                 self.events.emit("study_failed", self.notices.failed(err, refused="Saving the study failed"))
 
         threading.Thread(target=save, name=f"{self.name}-save-study", daemon=True).start()
+
+    def delete_study(self, study_id: str) -> None:
+        """Delete a study this tab stored, with its delete token, off the caller's thread; announced as
+        "study_deleted" (the id) or "study_delete_failed" (the notice's text). A study without a token
+        here (stored by another tab or user) is not sent at all."""
+        with self.state.lock:
+            token = self.state.delete_tokens.get(study_id)
+        if token is None:
+            self.notices.error("Not deletable here", not_ours(study_id))
+            self.events.emit("study_delete_failed", not_ours(study_id))
+            return
+
+        def delete() -> None:
+            try:
+                self.api.delete_study(study_id, token)
+            except Exception as err:
+                if not isinstance(err, ApiError) or err.status != 404:  # 404: deleted already (the admin)
+                    if isinstance(err, ApiError) and err.status in (401, 403):  # a token the backend refuses
+                        body = (
+                            f"The backend refused this tab's token for study {study_id} (only its creator "
+                            f"or the admin can delete it): {err}"
+                        )
+                        self.notices.error("Deleting the study failed", body)
+                    else:
+                        body = self.notices.failed(err, refused="Deleting the study failed")
+                    self.events.emit("study_delete_failed", body)
+                    return
+            with self.state.lock:
+                self.state.delete_tokens.pop(study_id, None)
+            self.events.emit("study_deleted", study_id)
+
+        threading.Thread(target=delete, name=f"{self.name}-delete-study", daemon=True).start()
 
     def list_studies(self) -> None:
         """The recent studies, off the caller's thread; announced as "studies" (a StudyList)."""

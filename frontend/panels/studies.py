@@ -2,7 +2,8 @@
 screen) as a study the backend computes once and stores, show its link ``?study={id}`` and its printable
 report, and reopen a recent one. A study opened from a link or the list is read back as stored, never
 recomputed: its runs become the compared runs, its current run goes into the controls, its manoeuvre is
-drawn."""
+drawn. The studies this tab stored can be deleted from it (with the delete token their POST gave, kept in
+the session), and only those: one made elsewhere only by its creator or the admin."""
 
 from __future__ import annotations
 
@@ -29,6 +30,11 @@ from shared_models.studies import (
 )
 
 NONE = "(no study yet)"
+NONE_OWN = "(none saved in this tab)"
+OWN_NOTE = (
+    "_Delete is offered for the studies saved in this tab only. A study made elsewhere (another tab, "
+    "another person, the API) can only be deleted by its creator or the admin._"
+)
 
 
 def study_request(st: SessionState, title: str, notes: str) -> StudyRequest:
@@ -104,8 +110,27 @@ class StudiesPanel:
     recent: viser.GuiDropdownHandle[str]
     refresh: viser.GuiButtonHandle
     open: viser.GuiButtonHandle
+    own: viser.GuiDropdownHandle[str]  # the studies this tab stored (it holds their delete tokens)
+    delete: viser.GuiButtonHandle
     saved: list[Study] = field(default_factory=list)  # every study saved or opened, for the tests
     opened: list[str] = field(default_factory=list)
+    own_titles: dict[str, str] = field(default_factory=dict)  # id -> title of the studies in ``own``
+    confirm: viser.GuiButtonHandle | None = None  # the open confirmation's Delete and Keep buttons
+    keep: viser.GuiButtonHandle | None = None
+
+    def own_options(self) -> list[str]:
+        return [f"{title[:60]} · {sid}" for sid, title in self.own_titles.items()] or [NONE_OWN]
+
+    def selected_own(self) -> str | None:
+        sid = self.own.value.rsplit("· ", 1)[-1].strip()
+        return sid if sid in self.own_titles else None
+
+    def show_own(self) -> None:
+        options = self.own_options()
+        self.own.options = options
+        if self.own.value not in options:
+            self.own.value = options[-1]  # the newest
+        self.delete.disabled = self.selected_own() is None
 
 
 def link_markdown(study: Study, dashboard_url: str | None) -> str:
@@ -140,7 +165,11 @@ def build(
     recent = gui.add_dropdown("Study", options=[NONE])
     refresh = gui.add_button("Refresh list", icon=viser.Icon.REFRESH)
     open_ = gui.add_button("Open study", icon=viser.Icon.FOLDER_OPEN)
-    panel = StudiesPanel(title, notes, save, link, recent, refresh, open_)
+    gui.add_markdown("**Saved in this tab**")
+    own = gui.add_dropdown("Own study", options=[NONE_OWN])
+    delete = gui.add_button("Delete study", icon=viser.Icon.TRASH, color="red", disabled=True)
+    gui.add_markdown(OWN_NOTE)
+    panel = StudiesPanel(title, notes, save, link, recent, refresh, open_, own, delete)
     st, events = ctx.state, ctx.events
 
     @save.on_click
@@ -159,12 +188,64 @@ def build(
         if recent.value != NONE:
             ctx.worker.open_study(recent.value.rsplit("· ", 1)[-1].strip())
 
+    @own.on_update
+    def _(_: viser.GuiEvent) -> None:
+        delete.disabled = panel.selected_own() is None
+
+    @delete.on_click
+    def _(_: viser.GuiEvent) -> None:
+        sid = panel.selected_own()
+        if sid is None:
+            return
+        with gui.add_modal("Delete this study?") as modal:
+            gui.add_markdown(
+                f"**{html.escape(panel.own_titles[sid])}** (`{sid}`) and its results are deleted for "
+                "everyone: its link and its report stop working."
+            )
+            confirm = gui.add_button("Delete", icon=viser.Icon.TRASH, color="red")
+            keep = gui.add_button("Keep it")
+        panel.confirm, panel.keep = confirm, keep
+
+        @confirm.on_click
+        def _(_: viser.GuiEvent) -> None:
+            modal.close()
+            panel.confirm = panel.keep = None
+            delete.disabled = True
+            ctx.worker.delete_study(sid)
+
+        @keep.on_click
+        def _(_: viser.GuiEvent) -> None:
+            modal.close()
+            panel.confirm = panel.keep = None
+
     def saved(study: Study) -> None:
         panel.saved.append(study)
         link.content = link_markdown(study, dashboard_url)
         save.disabled = False
-        ctx.notices.info("Study saved", f"{study.title}: ?study={study.id}")
+        with st.lock:
+            ours = study.id in st.delete_tokens
+        if ours:
+            panel.own_titles[study.id] = study.title
+            panel.show_own()
+            ctx.notices.info("Study saved", f"{study.title}: ?study={study.id}")
+        else:  # the same study was stored before, by someone else: 200 and no token
+            ctx.notices.info(
+                "Study saved",
+                f"{study.title}: ?study={study.id}. It was stored before, not by this tab: only its creator "
+                "or the admin can delete it.",
+            )
         ctx.worker.list_studies()
+
+    def deleted(study_id: str) -> None:
+        title_ = panel.own_titles.pop(study_id, study_id)
+        panel.show_own()
+        if f"`{study_id}`" in link.content:
+            link.content = f"_Study `{study_id}` deleted._"
+        ctx.notices.info("Study deleted", f"{title_} ({study_id})")
+        ctx.worker.list_studies()
+
+    def delete_failed(_: str) -> None:
+        delete.disabled = panel.selected_own() is None
 
     def failed(_: str) -> None:
         save.disabled = False
@@ -202,4 +283,6 @@ def build(
     events.on("study_failed", failed)
     events.on("studies", listed)
     events.on("study_opened", opened)
+    events.on("study_deleted", deleted)
+    events.on("study_delete_failed", delete_failed)
     return panel
