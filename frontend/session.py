@@ -45,8 +45,9 @@ class Session:
         study_id: str | None = None,
         dashboard_url: str | None = None,
     ) -> None:
-        """``study_id``: a saved study to open (the ``?study=`` of the tab's link); ``dashboard_url``: the
-        dashboard's own address, for the links of saved studies (None: the backend's)."""
+        """``study_id``: a saved study to open (the tab's link ``?study=ID``, sent to the page ``/study/ID/``
+        whose websocket path carries it, frontend/web.py); ``dashboard_url``: the dashboard's own address,
+        for the links of saved studies (None: the backend's)."""
         self.client = client
         ids = [v.id for v in vessels]
         first = "naval_vessel" if "naval_vessel" in ids or not ids else ids[0]

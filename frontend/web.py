@@ -1,11 +1,9 @@
 """The dashboard's HTTP side: what viser's server answers a browser, made safe to open from a link.
 
 viser 1.1.1 serves its page and the websocket on one port, from a ``websockets`` server it starts on a
-thread of its own. Two things of its page are dangerous in a dashboard that can delete studies:
-
-- its client connects to whatever server a ``?websocket=`` (or loads whatever file a ``?playbackPath=``)
-  of the link names, and that server may push HTML whose inline handlers run in the dashboard's origin;
-- every element it is sent is trusted as the page's own.
+thread of its own. Its client connects to whatever server a link's ``?websocket=`` names (or loads the
+file a ``?playbackPath=`` names), and inserts the HTML of every ``add_html`` it is sent, so a stranger's
+server could run an inline handler in the dashboard's origin, where it can delete studies.
 
 So every HTTP answer of the dashboard carries a Content-Security-Policy (:func:`policy`: scripts only
 viser's own two inline scripts, by hash, connections only to the dashboard itself, never framed) and
@@ -204,10 +202,14 @@ def secure(server: viser.ViserServer) -> str:
     every connection's handshake (``Server.conn_handler``), and both are its documented parameters, so
     replacing them is the websockets-supported way to shape answers; viser gives no hook of its own
     (its ``process_request`` is a closure serving its files, passed to ``websockets.asyncio.server.serve``
-    and never exposed). Ours wraps viser's, so its files are still served by viser. Answers sent before
-    this call (the server is already listening when ``ViserServer()`` returns; the dashboard calls this at
-    once, before it prints its address) have no policy."""
+    and never exposed). Ours wraps viser's, so its files are still served by viser. The server object is
+    found once, by its identity, rather than by patching ``websockets.asyncio.server.serve`` for the whole
+    process or putting a proxy in front. Answers sent before this call (the server is already listening
+    when ``ViserServer()`` returns; the dashboard calls this at once, before it prints its address) have
+    no policy. Calling it again changes nothing."""
     ws = _websockets_server(server)
+    if isinstance(ws.process_request, functools.partial) and ws.process_request.func is _page_request:
+        return policy()
     csp = policy()
     viser_http = ws.process_request
     if viser_http is None:

@@ -14,7 +14,7 @@ import websockets.sync.client
 from websockets.exceptions import ConnectionClosed
 
 from frontend.app import Dashboard
-from frontend.web import INDEX, policy, viser_script_hashes
+from frontend.web import INDEX, policy, secure, viser_script_hashes
 from tests.conftest import free_port
 
 STUDY = "0123456789abcdef"
@@ -130,6 +130,10 @@ def test_a_malformed_study_link_is_the_plain_page(http: httpx.Client) -> None:
 def test_two_dashboards_in_one_process_each_secure_their_own_server(dash: Dashboard) -> None:
     other = Dashboard("http://127.0.0.1:9", port=free_port())
     try:
+        assert secure(other.server) == other.csp  # a second call wraps nothing twice
+        assert httpx.get(f"http://127.0.0.1:{other.port}/?study={STUDY}").headers["location"] == (
+            f"/study/{STUDY}/"
+        )
         for port in (dash.port, other.port):
             resp = httpx.get(f"http://127.0.0.1:{port}/?websocket=ws://x")
             assert resp.status_code == 303 and resp.headers["content-security-policy"] == dash.csp
