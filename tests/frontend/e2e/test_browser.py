@@ -58,6 +58,11 @@ LATENCY_PROBE = """() => {
   }).observe(document.body, {subtree: true, childList: true, characterData: true});
 }"""
 SHOTS = Path(__file__).resolve().parents[3] / "artifacts" / "screenshots"
+# every report of the dashboard's Content-Security-Policy (frontend/web.py) in the page, from its start: the
+# whole session below runs under the policy, and viser's page must need nothing it refuses
+CSP_VIOLATIONS = """window.__violations = [];
+document.addEventListener('securitypolicyviolation', e => window.__violations.push(
+  {directive: e.effectiveDirective, blocked: e.blockedURI, sample: e.sample}));"""
 # The safety net of every Playwright wait (ms): a 2-core machine busy with other work renders SwiftShader
 # frames and runs simulations several times slower; no wait below relies on it being reached.
 TIMEOUT_MS = 180_000
@@ -167,6 +172,7 @@ def open_tab(browser: object, dash: Dashboard) -> tuple[Page, Session]:
     before = set(dash.sessions)
     page = browser.new_page(viewport={"width": 1500, "height": 950})  # type: ignore[attr-defined]
     page.set_default_timeout(TIMEOUT_MS)
+    page.add_init_script(CSP_VIOLATIONS)
     page.goto(f"http://127.0.0.1:{dash.port}")
     page.wait_for_selector("canvas")
     wait_text(page, "Run 1:")
@@ -641,6 +647,7 @@ def test_dashboard_end_to_end(browser: object, dashboard: Dashboard) -> None:
     wait_text(page, f"{top.parameter} +50%")
     assert session.state.runs_done > runs_before
     assert dict(session.state.settings.edits)[top.parameter].percent == 50.0
+    assert page.evaluate("window.__violations") == []  # plots, 3D, downloads, Plotly: all under the CSP
     page.close()
 
 

@@ -22,14 +22,10 @@ from playwright.sync_api import Page, Response, sync_playwright
 from frontend.app import Dashboard
 from frontend.session import Session
 from tests.conftest import free_port
-from tests.frontend.e2e.test_browser import ARGS, CHROMIUM, SHOTS, TIMEOUT_MS, wait_text
+from tests.frontend.e2e.test_browser import ARGS, CHROMIUM, CSP_VIOLATIONS, SHOTS, TIMEOUT_MS, wait_text
 
 pytestmark = [pytest.mark.browser, pytest.mark.timeout(900)]
 
-# installed before any of the page's scripts (Playwright's init script is not subject to the policy)
-VIOLATIONS = """window.__violations = [];
-document.addEventListener('securitypolicyviolation', e => window.__violations.push(
-  {directive: e.effectiveDirective, blocked: e.blockedURI, sample: e.sample}));"""
 # a websocket and a fetch towards the listener, from the page: resolves once both have failed or succeeded
 PROBE = """async (port) => {
   const ws = await new Promise(resolve => {
@@ -109,7 +105,7 @@ def open_page(browser: object, dash: Dashboard, path: str) -> tuple[Page, Sessio
     before = set(dash.sessions)
     page = browser.new_page(viewport={"width": 1400, "height": 900})  # type: ignore[attr-defined]
     page.set_default_timeout(TIMEOUT_MS)
-    page.add_init_script(VIOLATIONS)
+    page.add_init_script(CSP_VIOLATIONS)  # before any of the page's scripts, not subject to the policy
     responses: list[Response] = []
     page.on("response", responses.append)
     page.goto(f"http://127.0.0.1:{dash.port}{path}")
