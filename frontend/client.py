@@ -8,10 +8,7 @@ a job's 202 its ``cancel_token``; :meth:`RudderLabClient.delete_study` and the c
 
 from __future__ import annotations
 
-from typing import TypeVar
-
 import httpx
-from pydantic import BaseModel, Field, create_model
 
 from shared_models import VesselDetail, VesselSummary
 from shared_models.linearization import LinearizationRequest, LinearizationResponse
@@ -21,31 +18,15 @@ from shared_models.simulation import SimulationRequest, SimulationResponse
 from shared_models.studies import Study, StudyList, StudyRequest
 from shared_models.uncertainty import UncertaintyJob, UncertaintyRequest, UncertaintyResponse
 
-M = TypeVar("M", bound=BaseModel)
-
-
-def _with_token(model: type[M], name: str) -> type[M]:
-    """``model`` with the optional secret ``name`` (issue 24). shared_models gains these fields with the
-    backend's half of the issue; until then a subclass adds it, so an answer carrying it is read, not
-    refused as an unknown field. With the field in shared_models, this is ``model`` itself."""
-    if name in model.model_fields:
-        return model
-    return create_model(model.__name__, __base__=model, **{name: (str | None, Field(None, repr=False))})
-
-
-StudyAnswer = _with_token(Study, "delete_token")
-SensitivityJobAnswer = _with_token(SensitivityJob, "cancel_token")
-UncertaintyJobAnswer = _with_token(UncertaintyJob, "cancel_token")
-
 
 def delete_token(study: Study) -> str | None:
     """The study's delete token: only in the 201 answer of the POST that stored it (None otherwise)."""
-    return getattr(study, "delete_token", None) or None
+    return study.delete_token or None
 
 
 def cancel_token(job: SensitivityJob | UncertaintyJob) -> str | None:
     """The job's cancel token: in the 202 answer of the POST that started it (None otherwise)."""
-    return getattr(job, "cancel_token", None) or None
+    return job.cancel_token or None
 
 
 class ApiError(RuntimeError):
@@ -136,17 +117,17 @@ class RudderLabClient:
         body = request.model_dump(mode="json", exclude_none=True)
         resp = self._request("POST", "/sensitivity", body)
         if resp.status_code == 202:
-            return SensitivityJobAnswer.model_validate_json(resp.content)
+            return SensitivityJob.model_validate_json(resp.content)
         return SensitivityResponse.model_validate_json(resp.content)
 
     def sensitivity_job(self, job_id: str, rows_from: int = 0) -> SensitivityJob:
         resp = self._request("GET", f"/sensitivity/{job_id}?rows_from={rows_from}")
-        return SensitivityJobAnswer.model_validate_json(resp.content)
+        return SensitivityJob.model_validate_json(resp.content)
 
     def cancel_sensitivity(self, job_id: str, token: str | None = None) -> SensitivityJob:
         """Cancel the job; ``token``: its cancel token (401 without, 403 with another job's)."""
         resp = self._request("DELETE", f"/sensitivity/{job_id}", token=token)
-        return SensitivityJobAnswer.model_validate_json(resp.content)
+        return SensitivityJob.model_validate_json(resp.content)
 
     # --- uncertainty ------------------------------------------------------------------------------------
 
@@ -156,19 +137,17 @@ class RudderLabClient:
         body = request.model_dump(mode="json", exclude_none=True)
         resp = self._request("POST", "/uncertainty", body)
         if resp.status_code == 202:
-            return UncertaintyJobAnswer.model_validate_json(resp.content)
+            return UncertaintyJob.model_validate_json(resp.content)
         return UncertaintyResponse.model_validate_json(resp.content)
 
     def uncertainty_job(self, job_id: str) -> UncertaintyJob:
         """The job's status and progress, with its answer (``result``) once done."""
-        return UncertaintyJobAnswer.model_validate_json(
-            self._request("GET", f"/uncertainty/{job_id}").content
-        )
+        return UncertaintyJob.model_validate_json(self._request("GET", f"/uncertainty/{job_id}").content)
 
     def cancel_uncertainty(self, job_id: str, token: str | None = None) -> UncertaintyJob:
         """Cancel the job; ``token``: its cancel token (401 without, 403 with another job's)."""
         resp = self._request("DELETE", f"/uncertainty/{job_id}", token=token)
-        return UncertaintyJobAnswer.model_validate_json(resp.content)
+        return UncertaintyJob.model_validate_json(resp.content)
 
     # --- studies ---------------------------------------------------------------------------------------
 
@@ -176,7 +155,7 @@ class RudderLabClient:
         """Store the study (its runs and manoeuvres computed once); the same study again is the same id.
         A new study (201) comes with its :func:`delete_token`; one stored before (200), without."""
         body = request.model_dump(mode="json", exclude_none=True)
-        return StudyAnswer.model_validate_json(self._request("POST", "/studies", body).content)
+        return Study.model_validate_json(self._request("POST", "/studies", body).content)
 
     def delete_study(self, study_id: str, token: str | None) -> None:
         """Delete the study and its results; ``token``: its delete token (401 without, 403 with another)."""
@@ -188,7 +167,7 @@ class RudderLabClient:
         )
 
     def study(self, study_id: str) -> Study:
-        return StudyAnswer.model_validate_json(self._request("GET", f"/studies/{study_id}").content)
+        return Study.model_validate_json(self._request("GET", f"/studies/{study_id}").content)
 
     def study_run(self, study_id: str, index: int) -> SimulationResponse:
         """A stored run, read back as it was computed (never recomputed)."""

@@ -144,6 +144,14 @@ def _page_request(
     """Our ``process_request``: a websocket handshake goes to viser as it is; a page request with a
     dropped parameter or a ``?study=`` is redirected; a study page's path is served as viser's page."""
     if request.headers.get("Upgrade", "").lower() == "websocket":
+        origin = request.headers.get("Origin")
+        if origin is not None and not _same_origin(origin, request.headers.get("Host", "")):
+            # a page of another site opening a session here (cross-site websocket hijacking): refused;
+            # browsers always send Origin on a websocket handshake, other programs need not
+            body = b"this dashboard's websocket is for its own pages only"
+            return Response(
+                http.HTTPStatus.FORBIDDEN, "Forbidden", Headers(**{"Content-Length": str(len(body))}), body
+            )
         return viser_http(connection, request)
     path, _, query = request.path.partition("?")
     params = urllib.parse.parse_qsl(query, keep_blank_values=True)
@@ -161,6 +169,19 @@ def _page_request(
         inner = page.group(2) or "/"
         request = dataclasses.replace(request, path=inner + (f"?{query}" if query else ""))
     return viser_http(connection, request)
+
+
+def _same_origin(origin: str, host: str) -> bool:
+    """Whether a handshake's ``Origin`` is the page's own: its host and port are the ``Host`` asked."""
+    parts = urllib.parse.urlsplit(origin)
+    default = {"http": 80, "https": 443}.get(parts.scheme)
+    netloc = parts.netloc.lower()
+    if parts.port is None and default is not None:
+        netloc = f"{netloc}:{default}"
+    asked = host.lower()
+    if ":" not in asked.rpartition("]")[2] and default is not None:
+        asked = f"{asked}:{default}"
+    return bool(parts.netloc) and netloc == asked
 
 
 def _headers(csp: str, connection: ServerConnection, request: Request, response: Response) -> None:

@@ -237,6 +237,7 @@ class SensitivityJob(SensitivityResponse):
     )
     cancel_token: str | None = Field(
         default=None,
+        repr=False,  # a secret: never in a log line or a traceback
         description="Only in the 202 answer that created the job, once: DELETE /sensitivity/{job_id} needs "
         "'Authorization: Bearer <cancel_token>' (or the admin token). Null in every later answer.",
     )

@@ -146,6 +146,7 @@ class Study(Schema):
     links: StudyLinks
     delete_token: str | None = Field(
         default=None,
+        repr=False,  # a secret: never in a log line or a traceback
         description="Only in the 201 answer that stored the study, once, to its creator: DELETE "
         "/studies/{id} needs 'Authorization: Bearer <delete_token>' (or the admin token). Null in every "
         "other answer (a repeated POST of the same study answers 200 without it).",

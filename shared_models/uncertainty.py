@@ -162,6 +162,7 @@ class UncertaintyJob(Schema):
     result: UncertaintyResponse | None = Field(None, description="The answer, once done.")
     cancel_token: str | None = Field(
         default=None,
+        repr=False,  # a secret: never in a log line or a traceback
         description="Only in the 202 answer that created the job, once: DELETE /uncertainty/{job_id} needs "
         "'Authorization: Bearer <cancel_token>' (or the admin token). Null in every later answer.",
     )

@@ -129,7 +129,12 @@ def authorize(conf: SecuritySettings, token: str | None, owner_digest: str | Non
             401,
             f"authorization: {what} needs its token: send 'Authorization: Bearer <token>' with the token "
             "its creator was given, or the admin token",
-            [{"field": "authorization", "message": "no bearer token"}],
+            [
+                {
+                    "field": "authorization",
+                    "message": "no token: send the one its creator was given, or the admin's",
+                }
+            ],
             {"WWW-Authenticate": 'Bearer realm="rudderlab"'},
         )
     given = digest(token)
@@ -143,7 +148,7 @@ def authorize(conf: SecuritySettings, token: str | None, owner_digest: str | Non
             403,
             f"authorization: this token does not allow {what} (only its creator's token or the admin token "
             "does)",
-            [{"field": "authorization", "message": "wrong token"}],
+            [{"field": "authorization", "message": "this token is neither its creator's nor the admin's"}],
             {"WWW-Authenticate": 'Bearer realm="rudderlab", error="invalid_token"'},
         )
 

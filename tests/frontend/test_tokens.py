@@ -2,15 +2,12 @@
 every study it stored and the cancel token of every job it started, in its session only; it sends them as
 ``Authorization: Bearer`` on its Delete and Cancel, and offers Delete for its own studies only.
 
-The backend's half of the issue (tokens issued and checked) is built in parallel. :class:`TokenContract`
-sits between the dashboard's client and the real backend and adds that contract where the backend does not
-have it yet (a token in each 201 of ``POST /studies`` and 202 of a job, 401 without it on the DELETE, 403
-with another); a backend that issues tokens itself passes through untouched. Every request the dashboard
-sends is recorded, so the tests read the header it sent."""
+:class:`Recorder` sits between the dashboard's client and the real backend, which issues and checks the
+tokens itself (401 without one, 403 with another), and records every request the dashboard sends, so the
+tests read the header it sent and the tokens the backend issued."""
 
 from __future__ import annotations
 
-import secrets
 import threading
 import uuid
 from collections.abc import Iterator
@@ -33,12 +30,12 @@ CREATED["/api/v1/uncertainty"] = ("cancel_token", "job_id")
 
 
 class TokenContract(httpx.BaseTransport):
-    """The real backend with issue 24's token contract (api-contract.md, "Version 1.2 additions") added
-    where it lacks it; ``requests``: every request sent, in order."""
+    """The real backend; ``requests``: every request sent, in order; ``issued``: resource path -> the token
+    the backend gave for it (from its 201/202 answers)."""
 
     def __init__(self) -> None:
         self.inner = httpx.HTTPTransport()
-        self.issued: dict[str, str] = {}  # resource path -> its token, for the tokens issued here
+        self.issued: dict[str, str] = {}
         self.requests: list[httpx.Request] = []
         self._lock = threading.Lock()
 
@@ -46,25 +43,16 @@ class TokenContract(httpx.BaseTransport):
         path = request.url.path
         with self._lock:
             self.requests.append(request)
-            issued = self.issued.get(path)
-        if request.method == "DELETE" and issued is not None:
-            auth = request.headers.get("authorization")
-            if auth is None:
-                return httpx.Response(401, json={"detail": "Authorization: Bearer <token> is needed"})
-            if auth != f"Bearer {issued}":
-                return httpx.Response(403, json={"detail": "that token does not open this resource"})
         resp = self.inner.handle_request(request)
         if request.method != "POST" or path not in CREATED or resp.status_code not in (201, 202):
             return resp
         resp.read()
         body = resp.json()
         name, key = CREATED[path]
-        if body.get(name) is not None:  # the backend issues tokens itself
-            return resp
-        body[name] = secrets.token_urlsafe(18)
+        assert isinstance(body.get(name), str), f"the backend issued no {name}"
         with self._lock:
             self.issued[f"{path}/{body[key]}"] = body[name]
-        return httpx.Response(resp.status_code, json=body)
+        return resp
 
     def sent(self, method: str, path: str) -> list[httpx.Request]:
         with self._lock:
@@ -263,7 +251,7 @@ def test_cancel_buttons_send_the_tokens_of_the_jobs_this_tab_started(
     st.uncertainty_job_token = "a-token-the-backend-never-issued"
     u.cancel.value = True
     assert a.notices.notifications[-1][0] == "Cancelling the study failed"
-    assert "403" in a.notices.notifications[-1][1]
+    assert "neither its creator's nor the admin's" in a.notices.notifications[-1][1]  # the 403's reason
     assert api.uncertainty_job(job).status in ("queued", "running") and u.run.disabled
     st.uncertainty_job_token = token
     u.cancel.value = True

@@ -10,6 +10,7 @@ from collections.abc import Iterator
 
 import httpx
 import pytest
+import websockets.exceptions
 import websockets.sync.client
 from websockets.exceptions import ConnectionClosed
 
@@ -94,6 +95,20 @@ def test_the_websocket_handshake_carries_the_headers(dash: Dashboard) -> None:
         assert ws.response.headers["Connection"] == "Upgrade"
         with pytest.raises(ConnectionClosed):  # viser refuses a client without its version
             ws.recv(timeout=30)
+    assert not dash.sessions
+
+
+def test_a_websocket_from_another_sites_page_is_refused(dash: Dashboard) -> None:
+    """A page of another site opening a session here (its Origin is not the dashboard's): 403 before viser
+    sees it; the dashboard's own origin, and a program that sends no Origin, are let through to viser."""
+    url = f"ws://127.0.0.1:{dash.port}/"
+    for origin in ("http://evil.example", f"http://127.0.0.1:{dash.port + 1}", "null"):
+        with pytest.raises(websockets.exceptions.InvalidStatus) as refused:
+            websockets.sync.client.connect(url, origin=origin, open_timeout=30)  # type: ignore[arg-type]
+        assert refused.value.response.status_code == 403, origin
+    for origin in (f"http://127.0.0.1:{dash.port}", None):
+        with websockets.sync.client.connect(url, origin=origin, open_timeout=30) as ws:  # type: ignore[arg-type]
+            assert ws.response is not None and ws.response.status_code == 101
     assert not dash.sessions
 
 
