@@ -453,7 +453,8 @@ class Controller(Schema):
     predicted_settling_s: float | None = Field(
         None,
         description="When the design model (Nomoto, steering machine, this controller) is within +-0.5 deg "
-        "of the order for good (null: an unstable design).",
+        "of the order for good (null: an unstable design, or one that does not settle within 7200 s, the "
+        "longest run).",
         json_schema_extra=unit("s"),
     )
     closed_loop_stable: bool = Field(description="Whether the closed linear loop is stable.")

@@ -94,3 +94,15 @@ class VesselDetail(VesselSummary):
         description="Why the source's own linear model differs from the tangent of the simulated one (null: "
         "they agree, or the source has none).",
     )
+    min_speed_m_s: float = Field(
+        description="The slowest approach speed the model admits at the published parameters, "
+        "min_speed_fraction x U_nom: a simulation's initial_speed_m_s, a linearisation's, manoeuvre's or "
+        "sensitivity study's speed_m_s and /dynamics' approach_speed_m_s below it are refused with 422 "
+        "naming the field and the minimum. A run's own speed may fall below it (a turning circle's speed "
+        "loss), down to 5 % of the approach speed, where the run stops as diverged.",
+        json_schema_extra=unit("m/s"),
+    )
+    min_speed_fraction: float = Field(
+        description="min_speed_m_s as a fraction of U_nom; an override of U_nom moves the minimum with it."
+    )
+    min_speed_reason: str = Field(description="Why the model needs that speed.")

@@ -381,6 +381,9 @@ def settle_time(cpar: np.ndarray, P: np.ndarray, K: float, T: float, h: float, n
     return last_out
 
 
+SETTLE_HORIZON = 7200.0  # s, the longest run (work.Limits.max_duration_s): the settling time's horizon
+
+
 def _settling(cpar: np.ndarray, P: np.ndarray, K: float, T: float) -> float | None:
     """:func:`settle_time` of the design model, stepped at a tenth of the loop's time scale."""
     c = cpar.copy()
@@ -388,7 +391,9 @@ def _settling(cpar: np.ndarray, P: np.ndarray, K: float, T: float) -> float | No
     c[I_PSI], c[I_R], c[I_P] = 0.0, 1.0, -1.0
     c[START] = 0.0
     h = min(0.5, 0.05 / c[W_REF], 0.5 / P[2])
-    t_end = 40.0 / c[W_REF] + 20.0 * abs(T)
+    # no later than the longest run: a loop that settles later is never seen to settle, and a very slow one
+    # (a natural frequency of 1e-300 rad/s, a rudder rate of 1e-300 deg/s, a huge T) would step forever
+    t_end = min(40.0 / c[W_REF] + 20.0 * abs(T), SETTLE_HORIZON)
     t = float(settle_time(c, P, K, T, h, int(t_end / h), SETTLE_BAND))
     return None if t < 0 else t
 
@@ -414,6 +419,12 @@ def design(
             "the vessel's linear model has no usable Nomoto constants for an autopilot", "rudder"
         )
     wn = command.natural_frequency or _default_wn(K, T, P, roll_frequency)
+    if not (math.isfinite(wn) and wn > 0.0):  # |K/T| underflowing to 0, say: no loop to close
+        raise InputError(
+            f"the vessel's Nomoto constants K = {K:g} 1/s, T = {T:g} s give no autopilot natural frequency "
+            "(set rudder.controller.natural_frequency_rad_s)",
+            "rudder",
+        )
     zeta = command.damping_ratio
     kp, kd, ki = pole_placement(K, T, wn, zeta, command.integral)
     m_ff = T / K

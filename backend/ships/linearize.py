@@ -26,7 +26,7 @@ import numpy as np
 
 from backend.ships.errors import InputError
 from backend.ships.params import Values
-from backend.ships.vessels.base import LATERAL, WORK_SIZE, Vessel
+from backend.ships.vessels.base import LATERAL, WORK_SIZE, Vessel, check_speed
 
 __all__ = [
     "LATERAL",
@@ -133,5 +133,7 @@ def available_methods(vessel: Vessel) -> tuple[str, ...]:
 
 def linearize(vessel: Vessel, values: Values, speed: float, method: str = "numeric") -> LinearModel:
     """The linear model of ``vessel`` about straight running at ``speed`` by ``method`` (a name of
-    :data:`METHODS`)."""
-    return method_function(method)(vessel, values, speed)
+    :data:`METHODS`); a speed below the vessel's minimum is refused (field ``speed``)."""
+    function = method_function(method)
+    check_speed(vessel, values, speed)
+    return function(vessel, values, speed)

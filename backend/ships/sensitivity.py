@@ -29,9 +29,9 @@ import numpy as np
 
 from backend.ships import autopilot, commands, loads, simulate, work
 from backend.ships.environment import Environment
-from backend.ships.errors import ModelError, ParameterError
+from backend.ships.errors import InputError, ModelError, ParameterError
 from backend.ships.errors import StudyError as StudyError  # re-exported: its home was here
-from backend.ships.vessels.base import Vessel
+from backend.ships.vessels.base import Vessel, check_speed
 
 DEFAULT_CHANGES_PERCENT = (-50.0, -10.0, 10.0, 50.0)
 DEFAULT_DURATION = 150.0  # s, both P&B tests
@@ -153,8 +153,9 @@ def _check_changes(
         for j, c in enumerate(changes):
             try:
                 values = table.resolve({}, {name: 1.0 + c / 100.0})
+                check_speed(vessel, values, speed)  # a change of U_nom moves the minimum speed
                 vessel.build(values, speed)
-            except (ParameterError, ModelError) as err:
+            except (ParameterError, ModelError, InputError) as err:
                 raise StudyError(
                     f"changes_percent[{j}] = {c:g} % of {name} (parameters[{i}]) is refused: {err}",
                     f"changes_percent.{j}",
@@ -225,8 +226,10 @@ def plan(
     if sample_time > duration:
         raise StudyError("sample_time must not exceed duration", "sample_time")
     approach = vessel.nominal_speed if speed is None else float(speed)
-    if not math.isfinite(approach) or approach <= 0.0:
-        raise StudyError(f"speed must be a finite number > 0, got {speed}", "speed")
+    try:
+        check_speed(vessel, vessel.table.published, approach)
+    except InputError as err:
+        raise StudyError(str(err), "speed") from None
     study = Study(
         vessel,
         names,

@@ -23,7 +23,7 @@ from backend.ships.environment import CALM, Current, Environment, Waves, Wind
 from backend.ships.errors import InputError
 from backend.ships.params import Values
 from backend.ships.vessels import get_vessel
-from backend.ships.vessels.base import WORK_SIZE, Built, Vessel
+from backend.ships.vessels.base import WORK_SIZE, Built, Vessel, check_speed, rounded_up
 
 MAX_STEP = 0.1  # s; RK4 step bound. Halving it changes the P&B tests by < 3e-5 of peak (docs/model.md)
 SERVO_STEPS = 2.0  # the step is also at most T_delta / 2, so a fast user-set servo stays stable
@@ -222,7 +222,7 @@ def _build(vessel: Vessel, variant: Variant, speed: float | None) -> tuple[Built
     if hit is None or hit[0] is not vessel:
         resolved = vessel.table.resolve(variant.overrides, variant.scales)
         speed_ = resolved["U_nom"] if speed is None else speed
-        _check_positive("speed", speed_)
+        check_speed(vessel, resolved, speed_)
         hit = (vessel, vessel.build(resolved, speed_), resolved, speed_)
         with _BUILDS_LOCK:
             _BUILDS[key] = hit
@@ -525,6 +525,24 @@ def warm_up() -> float:
     return time.perf_counter() - t0
 
 
+def _check_state_speed(vessel: Vessel, x: np.ndarray, approach: float) -> None:
+    """Refuse a state slower through the water than a run may go: below :data:`SPEED_LIMIT_FRACTION` of
+    the approach speed a run stops as diverged (the speed collapsed), and the equations that divide by U
+    (v/U, rL/U, u'_a) overflow as U goes to 0."""
+    ch = vessel.channels
+    if "u" not in ch:
+        return
+    speed = math.hypot(x[ch["u"]], x[ch["v"]] if "v" in ch else 0.0)
+    floor = SPEED_LIMIT_FRACTION * approach
+    if not speed >= floor:
+        raise InputError(
+            f"the speed through the water sqrt(u^2 + v^2) = {speed:g} m/s must be at least "
+            f"{SPEED_LIMIT_FRACTION:.0%} of the approach speed {approach:g} m/s, {rounded_up(floor)} m/s: "
+            "below it a run stops as diverged (the speed collapsed)",
+            "u",
+        )
+
+
 @dataclass(frozen=True)
 class Derivative:
     """The model's right-hand side at one state: ``derivative`` maps state names to their time
@@ -566,6 +584,7 @@ def evaluate(
     if not math.isfinite(delta):
         raise InputError("the rudder angle must be finite", "delta")
     x = np.array([float(state.get(n, x0)) for n, x0 in zip(v.state_names, built.x0, strict=True)])
+    _check_state_speed(v, x, approach)
     dx = np.zeros_like(x)
     work = np.zeros(WORK_SIZE)
     v.rhs(x, delta, built.P, built.S, dx, work)
@@ -586,4 +605,7 @@ def evaluate(
         out = np.zeros(4)
         v.forces(x, delta, built.P, built.S, out, work)
         forces = (float(out[0]), float(out[1]), float(out[2]), float(out[3]))
+    loads_out = (*(forces or ()), *(env_forces or ()))
+    if not (np.all(np.isfinite(dx)) and all(math.isfinite(f) for f in loads_out)):
+        raise InputError("the right-hand side or the forces are not finite at this state", "state")
     return Derivative({n: float(d) for n, d in zip(v.state_names, dx, strict=True)}, forces, env_forces)

@@ -79,4 +79,7 @@ def vessel_detail(v: Vessel) -> VesselDetail:
         notes=list(v.notes),
         zero_rudder_turn=zero_rudder_turn(v.id),  # type: ignore[arg-type]  # "port", "starboard" or None
         linear_note=v.linear_note,
+        min_speed_m_s=v.min_speed(),
+        min_speed_fraction=v.min_speed_fraction,
+        min_speed_reason=v.min_speed_reason,
     )

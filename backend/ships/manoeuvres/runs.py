@@ -18,7 +18,7 @@ from backend.ships import autopilot, commands, simulate, work
 from backend.ships.environment import Environment
 from backend.ships.errors import ManoeuvreError as ManoeuvreError  # re-exported: its home was here
 from backend.ships.manoeuvres import criteria, metrics
-from backend.ships.vessels.base import Vessel
+from backend.ships.vessels.base import Vessel, check_speed
 
 M = TypeVar("M")
 TURNING_RUDDER_DEG = 35.0  # MSC.137(76): 35 deg or the maximum rudder angle permissible at the test speed
@@ -32,7 +32,6 @@ MIN_HOLD = 10.0  # s, the shortest hold of a pull-out or spiral step
 MAX_TURN_RATE_PRIME = (
     3.0  # |r| L / U beyond this (a turning diameter under L / 1.5) is outside any ship's range
 )
-MIN_SPEED = 0.1  # m/s, the slowest approach
 
 
 @dataclass(frozen=True)
@@ -49,8 +48,8 @@ class Setup:
     environment: Environment | None = None  # current, wind, waves: the metrics are then over ground
 
     def __post_init__(self) -> None:
-        if self.speed is not None and not (math.isfinite(self.speed) and self.speed >= MIN_SPEED):
-            raise ManoeuvreError(f"speed must be at least {MIN_SPEED:g} m/s, got {self.speed!r}", "speed")
+        if self.speed is not None:  # the vessel's own minimum, with these parameters' U_nom
+            check_speed(self.vessel, self.vessel.table.resolve(self.overrides, self.scales), self.speed)
         _check_time("approach", self.approach, 600.0)
         if not (math.isfinite(self.sample_time) and 0.0 < self.sample_time <= 2.0):
             raise ManoeuvreError(f"sample_time must be in (0, 2] s, got {self.sample_time!r}", "sample_time")

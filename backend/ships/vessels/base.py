@@ -5,11 +5,13 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from decimal import Decimal
 from typing import Any
 
 import numpy as np
 
 from backend.ships.docs import Equation
+from backend.ships.errors import InputError
 from backend.ships.loads import LoadModel
 from backend.ships.params import POSITIVE, Parameter, ParameterTable, Range, Values
 
@@ -19,6 +21,20 @@ from backend.ships.params import POSITIVE, Parameter, ParameterTable, Range, Val
 DELTA_MAX_RANGE = Range(0.0, 90.0, lo_open=True)
 DELTA_DOT_MAX_RANGE = POSITIVE
 T_DELTA_RANGE = Range(0.01)
+
+# The slowest approach speed a vessel's model admits, as a fraction of its nominal speed U_nom (the speed its
+# coefficients were identified at), unless the vessel says otherwise (``Vessel.min_speed_fraction``).
+# Every model here is a manoeuvring model of a ship under way: forces that scale with U^2 and derivatives
+# from tests at service speed, none of the low-speed physics (cross-flow drag, a propeller at bollard pull,
+# a rudder in the race of a ship at rest). Below about a fifth of the service speed a ship has no steerage
+# way in practice (about 3 kn for the 7-8 m/s ships: 0.2 x 8 m/s = 1.6 m/s). The equations also divide by U
+# (the prime system's v/U and rL/U, P&B's u'_a = (U - U_nom)/U, the MMG's beta and J) or scale with it
+# (Nomoto's T u0/U), so a speed near 0 is not a slow ship but a model that overflows.
+MIN_SPEED_FRACTION = 0.2
+MIN_SPEED_REASON = (
+    "a manoeuvring model of a ship under way, identified at its nominal speed: below a fifth of it a ship "
+    "has no steerage way (about 3 kn at 8 m/s), and the model has none of the low-speed physics"
+)
 
 # Scratch floats handed to every right-hand side: rhs(x, delta, P, S, dx, work) may use work[:WORK_SIZE].
 WORK_SIZE = 64
@@ -91,6 +107,16 @@ class Vessel:
     # its source's own linear model differs from the tangent of the simulated one (None: they agree)
     equations: tuple[Equation, ...] = ()
     linear_note: str | None = None
+    # the slowest approach speed: this fraction of U_nom (the vessel's, with any override), and why
+    min_speed_fraction: float = MIN_SPEED_FRACTION
+    min_speed_reason: str = MIN_SPEED_REASON
+
+    def min_speed(self, values: Values | None = None) -> float:
+        """The slowest approach speed (m/s) the model admits with these parameter values (None: the
+        published ones): :attr:`min_speed_fraction` x U_nom, the product of the two decimal numbers as
+        printed (0.2 x 7 m/s is 1.4 m/s, not the binary product 1.4000000000000001)."""
+        u_nom = (self.table.published if values is None else values)["U_nom"]
+        return float(Decimal(repr(self.min_speed_fraction)) * Decimal(repr(float(u_nom))))
 
     def lateral(self, values: Values) -> tuple[str, ...]:
         """The states of the linear model for these parameter values."""
@@ -110,6 +136,31 @@ class Vessel:
         """Published (max angle deg, max rate deg/s, time constant s)."""
         v = self.table.published
         return v["delta_max"], v["delta_dot_max"], v["T_delta"]
+
+
+def check_speed(vessel: Vessel, values: Values, speed: float, name: str = "speed") -> None:
+    """Refuse an approach speed below the vessel's :meth:`Vessel.min_speed` (or not a finite number) with
+    :class:`~backend.ships.errors.InputError` naming ``name``; the message states the minimum (rounded up,
+    so that the printed value itself is admitted) and why."""
+    lo = vessel.min_speed(values)
+    if isinstance(speed, int | float) and math.isfinite(speed) and speed >= lo:
+        return
+    raise InputError(
+        f"{name} must be at least {rounded_up(lo)} m/s for {vessel.id} ({vessel.min_speed_fraction:g} x "
+        f"U_nom = {vessel.min_speed_fraction:g} x {values['U_nom']:g} m/s: {vessel.min_speed_reason}), got "
+        f"{speed!r}",
+        name,
+    )
+
+
+def rounded_up(x: float, digits: int = 4) -> str:
+    """``x`` with at most ``digits`` significant digits, rounded up: the number printed, read back as a
+    float, is >= x (so a client may send it)."""
+    text = f"{x:.{digits}g}"
+    if not math.isfinite(x) or float(text) >= x:
+        return text
+    d = Decimal(text)
+    return f"{d + Decimal(1).scaleb(d.adjusted() - digits + 1):.{digits}g}"
 
 
 def steering_si(values: Values) -> tuple[float, float, float]:

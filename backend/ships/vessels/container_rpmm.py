@@ -368,4 +368,8 @@ VESSEL = Vessel(
     analytic=analytic,
     hull_style="container",
     loads=loads,
+    min_speed_reason=(
+        "P&B's hull series is a Taylor expansion about U_nom in u'_a = (U - U_nom)/U (eq. 13), already -4 at "
+        "a fifth of U_nom and unbounded towards 0; below a fifth a ship has no steerage way (about 5 kn here)"
+    ),
 )

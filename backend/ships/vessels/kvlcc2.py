@@ -568,6 +568,11 @@ def _vessel(vessel_id: str, name: str, description: str, table: ParameterTable) 
         notes=NOTES,
         analytic=analytic,
         loads=loads,
+        min_speed_reason=(
+            "the MMG standard method is a model of a ship under way: hull forces in v' = v/U and r' = rL/U, "
+            "the propeller at its advance ratio; below a fifth of the test speed (3 kn at full scale, "
+            "Froude-scaled for the tank model) a ship has no steerage way"
+        ),
     )
 
 

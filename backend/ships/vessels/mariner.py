@@ -309,4 +309,13 @@ VESSEL = Vessel(
     analytic=analytic,
     hull_style="cargo",
     loads=loads,
+    # Abkowitz's series is in u' = (u - U0)/U, and its rudder terms are Y_d (1 + u')^2 (Y_ud = 2 Y_d,
+    # Y_uud = Y_d; N likewise): they vanish at U = U0/2, where the linear model's K passes through infinity
+    # and changes sign and the course-stable ship turns unstable; below U0/2 the rudder acts the other way.
+    # 0.6 U0 keeps a margin above that point (docs/model.md, "The slowest approach speed").
+    min_speed_fraction=0.6,
+    min_speed_reason=(
+        "Abkowitz's series is in u' = (u - U0)/U and its rudder terms are Y_d (1 + u')^2: they vanish at "
+        "U0/2, below which the rudder acts the other way and the course-stable ship is unstable"
+    ),
 )

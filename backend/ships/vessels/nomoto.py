@@ -304,6 +304,11 @@ def _vessel(
         analytic=analytic,
         hull_style=hull_style,
         loads=_loads(vessel_id),
+        min_speed_reason=(
+            "Table 7.1's constants are scaled to the speed as K U/u0 and T u0/U (Fossen 7.2.5): at a fifth "
+            "of u0 the time constants are 5 times the published ones, and a ship slower than that has no "
+            "steerage way (about 3 kn)"
+        ),
     )
 
 
