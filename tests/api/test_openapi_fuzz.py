@@ -1,17 +1,34 @@
-"""A bounded schemathesis run against the service's own OpenAPI document: no 5xx, no response that
-violates its schema, every status code documented, every schema-violating request rejected.
+"""A seeded schemathesis run against the service's own OpenAPI document, every operation, every phase
+(examples, coverage, fuzzing) and both modes (schema-valid and schema-violating requests): no 5xx, no
+response that violates its schema, every status code documented, every schema-violating request rejected.
 
 One check is excluded, with its reason: ``positive_data_acceptance`` flags schema-valid requests that
-get a 4xx. The schema cannot enumerate what only the vessel knows (its parameter names, a chirp that
-starts after the run ends), and those are rejected with a 4xx by design.
+get a 4xx. The schema cannot enumerate what only the vessel knows (its parameter names, its minimum
+speed, a chirp that starts after the run ends), and those are rejected with a 4xx by design.
+
+The budget: ``RUDDERLAB_FUZZ_EXAMPLES`` fuzzing-phase examples per operation (default 30, CI's), with a
+fixed seed, ``RUDDERLAB_FUZZ_SEED`` (default 24), so a run is the same cases every time and a big budget
+is one on purpose, e.g. (niced: the machine is shared)::
+
+    RUDDERLAB_FUZZ_EXAMPLES=1000 RUDDERLAB_FUZZ_SEED=7 RUDDERLAB_FUZZ_LOG=/tmp/fuzz.log \\
+        nice -n 10 .venv/bin/python -m pytest tests/api/test_openapi_fuzz.py
+
+``RUDDERLAB_FUZZ_LOG``: a file that gets one line per case, ``seed method path status``, for counting
+cases per operation and status (``python -m tests.api.fuzz_counts LOG`` sums them).
 """
 
 from __future__ import annotations
 
+import os
+
 import pytest
 import schemathesis
-from hypothesis import HealthCheck, settings
+from hypothesis import HealthCheck, seed, settings
 from schemathesis.checks import positive_data_acceptance
+
+EXAMPLES = int(os.environ.get("RUDDERLAB_FUZZ_EXAMPLES", "30"))
+SEED = int(os.environ.get("RUDDERLAB_FUZZ_SEED", "24"))
+LOG = os.environ.get("RUDDERLAB_FUZZ_LOG")
 
 
 @pytest.fixture(scope="session")
@@ -29,6 +46,16 @@ CLIENT_TIMEOUT_S = 180.0
 
 
 @schema.parametrize()
-@settings(max_examples=30, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
+@seed(SEED)
+@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck), database=None)
 def test_openapi_fuzz(case) -> None:  # type: ignore[no-untyped-def]
-    case.call_and_validate(excluded_checks=[positive_data_acceptance], timeout=CLIENT_TIMEOUT_S)
+    # call_and_validate's two halves, so that the log has the case before a failing check raises
+    response = case.call(timeout=CLIENT_TIMEOUT_S)
+    if LOG:
+        with open(LOG, "a", encoding="utf-8") as log:
+            log.write(f"{SEED} {case.method} {case.operation.path} {response.status_code}\n")
+    case.validate_response(
+        response,
+        excluded_checks=[positive_data_acceptance],
+        transport_kwargs={"timeout": CLIENT_TIMEOUT_S},
+    )
