@@ -223,7 +223,8 @@ class LinearizationResponse(Schema):
     )
     transfer_functions: TransferFunctions = Field(description="Transfer functions from delta to each output.")
     nomoto: NomotoOut | None = Field(
-        description="Nomoto constants (null: complex sway-yaw poles or a singular model)."
+        description="Nomoto constants (null: complex sway-yaw poles, or a singular model whose constants are "
+        "not finite)."
     )
     pivot_point_m: float | None = Field(
         description="Fossen (7.65), > 0 forward of the body origin (null: no sway state, as in a Nomoto "

@@ -120,7 +120,10 @@ def roll_mode(A: np.ndarray, states: tuple[str, ...] = LATERAL) -> Mode | None:
     lat = A[np.ix_(dyn, dyn)]
     i_phi = [states[i] for i in dyn].index("phi")
     eig, right = np.linalg.eig(lat)
-    left = np.linalg.inv(right)
+    try:
+        left = np.linalg.inv(right)
+    except np.linalg.LinAlgError:  # a defective matrix (a repeated eigenvalue): no eigenvector basis
+        left = np.linalg.pinv(right)
     best = None
     best_part = -1.0
     for i, lam in enumerate(eig):
@@ -178,7 +181,7 @@ def nomoto_constants(A_vr: np.ndarray, B_vr: np.ndarray, r_index: int = 1) -> No
     second-order Nomoto model's own [r, q]); first-order constants for a one-state [r] subsystem."""
     if A_vr.shape == (1, 1):
         a, b = float(A_vr[0, 0]), float(B_vr[0])
-        return Nomoto(K=-b / a, T1=-1.0 / a, T2=0.0, T3=0.0, order=1)
+        return _finite_nomoto(Nomoto(K=-b / a, T1=-1.0 / a, T2=0.0, T3=0.0, order=1))
     C = np.zeros((1, 2))
     C[0, r_index] = 1.0
     num, den = signal.ss2tf(A_vr, B_vr.reshape(2, 1), C, np.zeros((1, 1)))
@@ -190,7 +193,15 @@ def nomoto_constants(A_vr: np.ndarray, B_vr: np.ndarray, r_index: int = 1) -> No
     # T1 >= T2 by value (as for the P&B ships since the start); Table 7.1 lists the tanker's negative,
     # dominant time constant first, so its T1, T2 come out swapped: the same model (docs/model.md)
     t1, t2 = sorted((-1.0 / p.real for p in poles), reverse=True)
-    return Nomoto(K=float(b0 / a0), T1=float(t1), T2=float(t2), T3=float(b1 / b0))
+    return _finite_nomoto(Nomoto(K=float(b0 / a0), T1=float(t1), T2=float(t2), T3=float(b1 / b0)))
+
+
+def _finite_nomoto(n: Nomoto) -> Nomoto:
+    """``n``; ValueError where a constant (or T) is not finite: a singular or overflowing yaw subsystem
+    (a pole at 0 makes T infinite) has no Nomoto model, rather than one of infinities."""
+    if not all(math.isfinite(x) for x in (n.K, n.T1, n.T2, n.T3, n.T)):
+        raise ValueError("the Nomoto constants are not finite")
+    return n
 
 
 def roll_period_formula(vessel: Vessel, values: Values) -> float:
@@ -264,9 +275,18 @@ def analyse(
     """Everything derived from the linear model; quantities undefined for odd parameters, or for which
     the model has no state, are None."""
     model = linearize(vessel, values, speed, method)
-    A, B, states = model.A, model.B, model.states
+    A, B = model.A, model.B
     if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
         raise ModelError("the linearised model is not finite for these parameters", "parameters")
+    try:
+        return _analyse(vessel, values, model, n_omega)
+    except (np.linalg.LinAlgError, ZeroDivisionError, FloatingPointError) as err:
+        # parameters each admissible whose linear model is numerically singular (a mass 1e300 times another)
+        raise ModelError(f"the linear model of these parameters is singular ({err})", "parameters") from None
+
+
+def _analyse(vessel: Vessel, values: Values, model: LinearModel, n_omega: int) -> Analysis:
+    A, B, states = model.A, model.B, model.states
     dyn = _dynamic(states)
     roll_idx = [states.index(n) for n in ("p", "phi") if n in states]
     roll = (A[np.ix_(roll_idx, roll_idx)], B[roll_idx]) if len(roll_idx) == 2 else None

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from typing import Any
 
 import numpy as np
+from pydantic import BaseModel
 
 from backend.api import errors
 from backend.ships import simulate
@@ -119,3 +121,33 @@ def environment(spec: EnvironmentSpec | None) -> Environment | None:
             waves.seed,
         ),
     )
+
+
+def non_finite(value: Any, path: str = "") -> Iterator[str]:
+    """The dotted paths of every float in ``value`` (a model, a mapping, a sequence) that is not finite:
+    JSON has no inf or NaN, and a response would carry them as nulls where a number is expected."""
+    if isinstance(value, BaseModel):
+        for name in type(value).model_fields:
+            yield from non_finite(getattr(value, name), f"{path}.{name}" if path else name)
+    elif isinstance(value, Mapping):
+        for key, item in value.items():
+            yield from non_finite(item, f"{path}.{key}" if path else str(key))
+    elif isinstance(value, list | tuple):
+        for i, item in enumerate(value):
+            yield from non_finite(item, f"{path}.{i}")
+    elif isinstance(value, float) and not math.isfinite(value):
+        yield path
+
+
+def refuse_non_finite(response: BaseModel, what: str) -> None:
+    """422 naming ``parameters`` where ``response`` holds a number that is not finite: the parameters, each
+    admissible, give ``what`` outside floating point (a product overflows, a pole sits at 0)."""
+    bad = list(non_finite(response))
+    if bad:
+        shown = ", ".join(bad[:3]) + (f" and {len(bad) - 3} more" if len(bad) > 3 else "")
+        raise errors.field_error(
+            422,
+            "parameters",
+            f"these parameters give {what} that is not finite ({shown}): a size, mass or coefficient is far "
+            "outside its physical scale",
+        )

@@ -8,7 +8,7 @@ from typing import Literal
 import numpy as np
 
 from backend.api import errors
-from backend.api.convert.common import vessel_for
+from backend.api.convert.common import refuse_non_finite, vessel_for
 from backend.ships import analysis, autopilot, linearize, simulate
 from backend.ships.errors import ShipsError
 from backend.ships.params import Values
@@ -131,7 +131,7 @@ def run_linearization(req: LinearizationRequest) -> LinearizationResponse:
     bode = {
         k: Bode(magnitude_db=m.tolist(), phase_deg=p.tolist()) for k, (m, p) in an.frequency_response.items()
     }
-    return LinearizationResponse(
+    response = LinearizationResponse(
         vessel=vessel.id,
         speed_m_s=speed,
         method=req.method,
@@ -173,3 +173,5 @@ def run_linearization(req: LinearizationRequest) -> LinearizationResponse:
         autopilot=loops,
         compute_ms=1e3 * (time.perf_counter() - t0),
     )
+    refuse_non_finite(response, "a linear model")
+    return response
