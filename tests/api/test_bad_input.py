@@ -143,3 +143,120 @@ def test_steering_given_twice_is_422(client: httpx.Client) -> None:
 
 def test_server_still_healthy_after_bad_input(client: httpx.Client) -> None:
     assert client.get("/health").json()["status"] == "ok"
+
+
+NOMOTO_STEP = {"vessel": "nomoto_cargo", "rudder": {"kind": "step", "angle_deg": 10}}
+
+
+@pytest.mark.parametrize(
+    ("path", "body", "field", "minimum"),
+    [
+        ("/simulations", {**NOMOTO_STEP, "initial_speed_m_s": 5e-324}, "initial_speed_m_s", "1.54"),
+        ("/simulations", {**STEP, "initial_speed_m_s": 1e-310}, "initial_speed_m_s", "1.6"),
+        (
+            "/simulations/batch",
+            {"runs": [NOMOTO_STEP, {**NOMOTO_STEP, "initial_speed_m_s": 5e-324}]},
+            "runs.1.initial_speed_m_s",
+            "1.54",
+        ),
+        (
+            "/dynamics",
+            {"vessel": "nomoto_cargo", "state": {}, "rudder_rad": 0, "approach_speed_m_s": 5e-324},
+            "approach_speed_m_s",
+            "1.54",
+        ),
+        ("/linearizations", {"vessel": "nomoto_cargo", "speed_m_s": 5e-324}, "speed_m_s", "1.54"),
+        ("/linearizations", {"vessel": "naval_vessel", "speed_m_s": 1e-310}, "speed_m_s", "1.6"),
+        ("/manoeuvres", {"vessel": "nomoto_cargo", "kind": "zigzag", "speed_m_s": 1.0}, "speed_m_s", "1.54"),
+        ("/manoeuvres/report", {"vessel": "mariner", "speed_m_s": 4.0}, "speed_m_s", "4.631"),
+        ("/sensitivity", {"vessel": "naval_vessel", "speed_m_s": 1e-310}, "speed_m_s", "1.6"),
+        (
+            "/uncertainty",
+            {
+                "vessel": "nomoto_cargo",
+                "samples": 4,
+                "spread": {"percent": 5},
+                "simulation": {"rudder": NOMOTO_STEP["rudder"], "initial_speed_m_s": 5e-324},
+            },
+            "simulation.initial_speed_m_s",
+            "1.54",
+        ),
+        (
+            "/uncertainty",
+            {
+                "vessel": "mariner",
+                "samples": 4,
+                "spread": {"percent": 5},
+                "manoeuvre": {"kind": "turning_circle", "speed_m_s": 4.0},
+            },
+            "manoeuvre.speed_m_s",
+            "4.631",
+        ),
+    ],
+)
+def test_a_speed_below_the_vessels_minimum_is_422_stating_it(
+    client: httpx.Client, path: str, body: dict[str, object], field: str, minimum: str
+) -> None:
+    """5e-324 m/s was a 500 on the Nomoto models, 1e-310 m/s a linear model of nulls on the naval vessel."""
+    check(client.post(path, json=body), 422, field, f"must be at least {minimum} m/s")
+
+
+def _numbers(x: object) -> list[object]:
+    if isinstance(x, dict):
+        return [n for v in x.values() for n in _numbers(v)]
+    if isinstance(x, list):
+        return [n for v in x for n in _numbers(v)]
+    return [x]
+
+
+def test_at_each_vessels_published_minimum_speed_every_number_is_a_number(client: httpx.Client) -> None:
+    """GET /vessels/{id} publishes the minimum with its reason; a run and a linear model there are finite."""
+    for summary in client.get("/vessels").json():
+        vid = summary["id"]
+        detail = client.get(f"/vessels/{vid}").json()
+        lo = detail["min_speed_m_s"]
+        assert 0 < lo == pytest.approx(detail["min_speed_fraction"] * detail["nominal_speed_m_s"])
+        assert detail["min_speed_reason"]
+        run = client.post(
+            "/simulations",
+            json={"vessel": vid, "initial_speed_m_s": lo, "duration_s": 300, "rudder": STEP["rudder"]},
+        )
+        assert run.status_code == 200, run.text
+        assert run.json()["status"] == "ok" and None not in _numbers(run.json()["series"]), vid
+        lin = client.post("/linearizations", json={"vessel": vid, "speed_m_s": lo})
+        assert lin.status_code == 200, lin.text
+        body = lin.json()
+        bode = [b for b in body["frequency_response"].values() if b is not None]  # null: a channel it lacks
+        assert None not in _numbers([body["A"], body["B"], body["eigenvalues"], bode])
+        assert body["nomoto"] is not None and None not in _numbers(
+            {
+                k: v
+                for k, v in body["nomoto"].items()
+                if k not in ("T2_s", "T3_s") or body["nomoto"]["order"] == 2
+            }
+        )
+
+
+def test_dynamics_state_slower_than_a_run_may_go_is_422(client: httpx.Client) -> None:
+    resp = client.post(
+        "/dynamics", json={"vessel": "container_rpmm", "state": {"u_m_s": 1e-310}, "rudder_rad": 0}
+    )
+    check(resp, 422, "state.u_m_s", "must be at least 5% of the approach speed")
+
+
+@pytest.mark.parametrize(
+    "parameters", [{"I_xx": 1e300}, {"L_pp": 1e-30}, {"rho": 1e-300}, {"BM": 1e300}, {"Y_0u": 1e300}]
+)
+def test_extreme_parameters_give_a_finite_linear_model_or_a_422(
+    client: httpx.Client, parameters: dict[str, float]
+) -> None:
+    """They were 200s with nulls in the Nomoto constants or transfer functions, and I_xx 1e300 a 500."""
+    resp = client.post("/linearizations", json={"vessel": "container_rpmm", "parameters": parameters})
+    if resp.status_code == 422:
+        assert resp.json()["errors"][0]["field"].startswith("parameters"), resp.text
+        return
+    assert resp.status_code == 200, resp.text
+    body = resp.json()
+    nomoto = body["nomoto"]
+    assert nomoto is None or None not in _numbers(nomoto)
+    assert None not in _numbers([body["A"], body["B"], body["eigenvalues"], body["transfer_functions"]])
