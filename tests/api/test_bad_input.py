@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import json
+from urllib.parse import quote
+
 import httpx
 import pytest
 
@@ -260,3 +263,37 @@ def test_extreme_parameters_give_a_finite_linear_model_or_a_422(
     nomoto = body["nomoto"]
     assert nomoto is None or None not in _numbers(nomoto)
     assert None not in _numbers([body["A"], body["B"], body["eigenvalues"], body["transfer_functions"]])
+
+
+ODD_NAMES = ["\x00", "naval_vessel\x00", "\u202eü🚢", "\ud800", "a" * 65, "a" * 100_000, "N_|u|r\x00", ""]
+
+
+@pytest.mark.parametrize("name", ODD_NAMES, ids=range(len(ODD_NAMES)))
+def test_odd_vessel_ids_and_parameter_names_are_4xx_naming_the_field(client: httpx.Client, name: str) -> None:
+    """NUL, unicode (a lone surrogate too), 65 and 100 000 characters, empty: a 4xx naming the field."""
+    q = json.dumps(name)  # a lone surrogate stays an escape
+    step = '"rudder": {"kind": "step", "angle_deg": 1}'
+    cases = [
+        ("/simulations", f'{{"vessel": {q}, {step}}}', "vessel"),
+        ("/simulations", f'{{"vessel": "naval_vessel", "parameters": {{{q}: 1.0}}, {step}}}', "parameters."),
+        (
+            "/simulations",
+            f'{{"vessel": "naval_vessel", "parameter_scale": {{{q}: 2.0}}, {step}}}',
+            "parameter_scale.",
+        ),
+        ("/dynamics", f'{{"vessel": {q}, "state": {{}}, "rudder_rad": 0}}', "vessel"),
+        ("/linearizations", f'{{"vessel": "naval_vessel", "parameters": {{{q}: 1.0}}}}', "parameters."),
+        ("/manoeuvres", f'{{"vessel": {q}, "kind": "zigzag"}}', "vessel"),
+        ("/sensitivity", f'{{"vessel": "naval_vessel", "parameters": [{q}]}}', "parameters.0"),
+    ]
+    for path, text, field in cases:
+        resp = client.post(path, content=text.encode(), headers={"content-type": "application/json"})
+        assert resp.status_code in (404, 422), (path, resp.text[:300])
+        fields = [e["field"] for e in resp.json()["errors"]]
+        # a lone surrogate is no string at all: the JSON does not decode, and the body is the field
+        assert any(f.startswith("body" if name == "\ud800" else field) for f in fields), (path, fields)
+    if not name or len(name) > 1000:  # /vessels/ redirects to the list; httpx refuses a URL that long
+        return
+    for template in ("/vessels/{}", "/sensitivity/options/{}"):
+        resp = client.get(template.format(quote(name.encode("utf-8", "surrogatepass"), safe="")))
+        assert resp.status_code == 404 and resp.json()["errors"][0]["field"] == "vessel", resp.text[:300]
