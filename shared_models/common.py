@@ -18,6 +18,8 @@ def unit(u: str) -> dict[str, Any]:
     return {"units": u}
 
 
+MIN_SPEED_NOTE = " At least the vessel's min_speed_m_s (GET /api/v1/vessels/{id}), else 422."
+
 MAX_NAME_LENGTH = 64
 MAX_OVERRIDES = 200
 

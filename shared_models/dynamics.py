@@ -9,7 +9,15 @@ from __future__ import annotations
 
 from pydantic import Field
 
-from shared_models.common import Finite, ParameterName, Schema, VesselId, overrides_field, unit
+from shared_models.common import (
+    MIN_SPEED_NOTE,
+    Finite,
+    ParameterName,
+    Schema,
+    VesselId,
+    overrides_field,
+    unit,
+)
 from shared_models.environment import EnvironmentSpec
 
 
@@ -19,7 +27,9 @@ class State(Schema):
         allow_inf_nan=False,
         gt=0.0,
         le=50.0,
-        description="Surge velocity u (body x, forward); null: the approach speed. Not for a Nomoto model.",
+        description="Surge velocity u (body x, forward); null: the approach speed. Not for a Nomoto model. "
+        "The speed through the water sqrt(u^2 + v^2) must be at least 5 % of the approach speed (below it a "
+        "run stops as diverged), else 422.",
         json_schema_extra=unit("m/s"),
     )
     v_m_s: float = Field(
@@ -95,7 +105,8 @@ class DynamicsRequest(Schema):
         gt=0.0,
         le=50.0,
         allow_inf_nan=False,
-        description="Thrust balances straight running at this speed (null: the nominal speed).",
+        description="Thrust balances straight running at this speed (null: the nominal speed)."
+        + MIN_SPEED_NOTE,
         json_schema_extra=unit("m/s"),
     )
     parameters: dict[ParameterName, Finite] = overrides_field(

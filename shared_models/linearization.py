@@ -13,7 +13,15 @@ from typing import Literal
 
 from pydantic import Field
 
-from shared_models.common import Finite, ParameterName, Schema, VesselId, overrides_field, unit
+from shared_models.common import (
+    MIN_SPEED_NOTE,
+    Finite,
+    ParameterName,
+    Schema,
+    VesselId,
+    overrides_field,
+    unit,
+)
 
 Complex = list[float]  # [re, im]
 
@@ -25,7 +33,7 @@ class LinearizationRequest(Schema):
         gt=0.0,
         le=50.0,
         allow_inf_nan=False,
-        description="Straight running at this speed (null: nominal); the thrust holds it.",
+        description="Straight running at this speed (null: nominal); the thrust holds it." + MIN_SPEED_NOTE,
         json_schema_extra=unit("m/s"),
     )
     parameters: dict[ParameterName, Finite] = overrides_field(

@@ -10,7 +10,15 @@ from typing import Any, Literal
 
 from pydantic import Field
 
-from shared_models.common import Finite, ParameterName, Schema, VesselId, overrides_field, unit
+from shared_models.common import (
+    MIN_SPEED_NOTE,
+    Finite,
+    ParameterName,
+    Schema,
+    VesselId,
+    overrides_field,
+    unit,
+)
 from shared_models.environment import EnvironmentSpec
 from shared_models.simulation import Series, SteeringOverride
 
@@ -31,7 +39,7 @@ class ManoeuvreSettings(Schema):
         ge=0.1,
         le=50.0,
         allow_inf_nan=False,
-        description="Approach speed (null: the vessel's nominal speed).",
+        description="Approach speed (null: the vessel's nominal speed)." + MIN_SPEED_NOTE,
         json_schema_extra=unit("m/s"),
     )
     approach_s: float = Field(

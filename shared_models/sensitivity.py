@@ -6,7 +6,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field
 
-from shared_models.common import ParameterName, Schema, VesselId, unit
+from shared_models.common import MIN_SPEED_NOTE, ParameterName, Schema, VesselId, unit
 from shared_models.environment import EnvironmentSpec
 
 DEFAULT_CHANGES_PERCENT = (-50.0, -10.0, 10.0, 50.0)
@@ -56,7 +56,7 @@ class SensitivityRequest(Schema):
         gt=0.0,
         le=50.0,
         allow_inf_nan=False,
-        description="Approach speed of every run (null: the vessel's nominal speed).",
+        description="Approach speed of every run (null: the vessel's nominal speed)." + MIN_SPEED_NOTE,
         json_schema_extra=unit("m/s"),
     )
     duration_s: float = Field(

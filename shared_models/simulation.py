@@ -7,7 +7,15 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Discriminator, Field, Tag, model_validator
 
-from shared_models.common import Finite, ParameterName, Schema, VesselId, overrides_field, unit
+from shared_models.common import (
+    MIN_SPEED_NOTE,
+    Finite,
+    ParameterName,
+    Schema,
+    VesselId,
+    overrides_field,
+    unit,
+)
 from shared_models.environment import EnvironmentSpec
 
 MAX_SAMPLES = 200_000
@@ -274,7 +282,7 @@ class SimulationRequest(Schema):
         gt=0.0,
         le=50.0,
         allow_inf_nan=False,
-        description="null: the vessel's nominal speed.",
+        description="null: the vessel's nominal speed." + MIN_SPEED_NOTE,
         json_schema_extra=unit("m/s"),
     )
     initial_heel_deg: float = Field(
