@@ -13,13 +13,16 @@ is one on purpose, e.g. (niced: the machine is shared)::
     RUDDERLAB_FUZZ_EXAMPLES=1000 RUDDERLAB_FUZZ_SEED=7 RUDDERLAB_FUZZ_LOG=/tmp/fuzz.log \\
         nice -n 10 .venv/bin/python -m pytest tests/api/test_openapi_fuzz.py
 
-``RUDDERLAB_FUZZ_LOG``: a file that gets one line per case, ``seed method path status``, for counting
-cases per operation and status (``python -m tests.api.fuzz_counts LOG`` sums them).
+``RUDDERLAB_FUZZ_LOG``: a file that gets one line per case, ``seed method path status seconds``, for
+counting cases per operation and status (``python -m tests.api.fuzz_counts LOG`` sums them);
+``RUDDERLAB_FUZZ_PATHS``: a regex of the paths to fuzz (a chunk of a long budget). pytest-timeout's bound
+grows with the budget (a manoeuvre report takes seconds a case).
 """
 
 from __future__ import annotations
 
 import os
+import time
 
 import pytest
 import schemathesis
@@ -29,6 +32,10 @@ from schemathesis.checks import positive_data_acceptance
 EXAMPLES = int(os.environ.get("RUDDERLAB_FUZZ_EXAMPLES", "30"))
 SEED = int(os.environ.get("RUDDERLAB_FUZZ_SEED", "24"))
 LOG = os.environ.get("RUDDERLAB_FUZZ_LOG")
+ONLY = os.environ.get("RUDDERLAB_FUZZ_PATHS")
+# pytest-timeout's 600 s (pyproject) bounds CI's budget; a big one on purpose takes longer per operation (a
+# manoeuvre report is seconds a case), so its bound grows with it
+TIMEOUT_S = 600.0 * max(1.0, EXAMPLES / 30)
 
 
 @pytest.fixture(scope="session")
@@ -37,6 +44,8 @@ def api_schema(api_url: str):  # type: ignore[no-untyped-def]
 
 
 schema = schemathesis.pytest.from_fixture("api_schema")
+if ONLY:  # a chunk of a long budget: the operations whose path matches this regex
+    schema = schema.include(path_regex=ONLY)
 
 
 # The client waits past the service's own bound on a request (GET /health: limits.request_deadline_s, 60 s),
@@ -45,15 +54,18 @@ schema = schemathesis.pytest.from_fixture("api_schema")
 CLIENT_TIMEOUT_S = 180.0
 
 
+@pytest.mark.timeout(TIMEOUT_S)
 @schema.parametrize()
 @seed(SEED)
 @settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=list(HealthCheck), database=None)
 def test_openapi_fuzz(case) -> None:  # type: ignore[no-untyped-def]
     # call_and_validate's two halves, so that the log has the case before a failing check raises
+    t0 = time.monotonic()
     response = case.call(timeout=CLIENT_TIMEOUT_S)
     if LOG:
         with open(LOG, "a", encoding="utf-8") as log:
-            log.write(f"{SEED} {case.method} {case.operation.path} {response.status_code}\n")
+            elapsed = time.monotonic() - t0
+            log.write(f"{SEED} {case.method} {case.operation.path} {response.status_code} {elapsed:.3f}\n")
     case.validate_response(
         response,
         excluded_checks=[positive_data_acceptance],
