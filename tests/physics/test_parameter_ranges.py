@@ -388,3 +388,13 @@ def test_a_cancelled_budget_stops_a_run_within_one_chunk() -> None:
     expired = work.Budget(deadline_s=0.0)
     with pytest.raises(CancelledError, match="deadline"):
         simulate.simulate_batch("naval_vessel", commands.Step(0.1), [simulate.Variant()] * 3, budget=expired)
+
+
+@pytest.mark.parametrize("k_0", [5e-324, 1e-310])
+@pytest.mark.parametrize("vessel_id", ["kvlcc2", "kvlcc2_l7"])
+def test_a_subnormal_propeller_k0_is_refused_not_a_zero_division(vessel_id: str, k_0: float) -> None:
+    """k_0 = 5e-324 overflowed 1/J to infinity and J to 0: a ZeroDivisionError (500) in the self-propulsion
+    speed; now no propeller speed balances the resistance, a refusal naming the balance's parameters."""
+    with pytest.raises(ModelError) as err:
+        simulate.prepare(vessel_id, commands.Step(0.1), duration=3.0, overrides={"k_0": k_0})
+    assert err.value.field == "R_0" and "k_0" in str(err.value)

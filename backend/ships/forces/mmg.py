@@ -156,6 +156,8 @@ def self_propulsion_advance_ratio(
         if not (k0 > 0.0 and disc >= 0.0 and math.isfinite(disc)):
             return math.nan
         x = (-k1 + math.sqrt(disc)) / (2.0 * k0)
-        return 1.0 / x if x > 0.0 else math.nan
+        j = 1.0 / x if x > 0.0 else math.nan
+        # k_0 = 5e-324 overflows x to inf, and J to 0: no propeller speed either way
+        return j if math.isfinite(j) and j > 0.0 else math.nan
     except (ZeroDivisionError, OverflowError):
         return math.nan

@@ -362,7 +362,7 @@ def self_propulsion_speed(values: Values, speed: float) -> float:
         values["w_P0"],
         (values["k_0"], values["k_1"], values["k_2"]),
     )
-    if not math.isfinite(J):
+    if not (math.isfinite(J) and J > 0.0):
         raise ModelError(
             "no propeller speed balances the resistance straight ahead: K_T(J) / J^2 never reaches "
             "R_0' L d / (2 (1 - t_P) (1 - w_P0)^2 D_P^2) (set n_P, or change R_0 or k_0..k_2)",
