@@ -102,6 +102,9 @@ MASS_TERMS: tuple[tuple[tuple[str, str] | None, ...], ...] = (
 )
 
 
+MAX_CONDITION = 1e14  # a mass matrix's condition number: the published ships' are below 1e7
+
+
 def check_mass_matrix(
     H: np.ndarray, states: Sequence[str], entries: Sequence[Sequence[tuple[str, str] | None]]
 ) -> None:
@@ -129,6 +132,20 @@ def check_mass_matrix(
             np.linalg.cholesky(sym[: k + 1, : k + 1])
         except np.linalg.LinAlgError:
             raise _coupling_error(H, sym, k, states, entries) from None
+    # positive definite, but too ill-conditioned to invert in floating point (m_y = 1.7e308 beside prime
+    # masses of 1e-2: np.linalg.inv raised "Singular matrix", a 500)
+    cond = float(np.linalg.cond(H))
+    if not (math.isfinite(cond) and cond < MAX_CONDITION):
+        logs = [math.log10(H[i, i]) for i in range(n)]
+        centre = float(np.median(logs))
+        far = max(range(n), key=lambda i: abs(logs[i] - centre))
+        formula, field = entries[far][far] or ("", "")
+        raise ModelError(
+            f"the mass matrix over ({', '.join(states)}) cannot be inverted in floating point (condition "
+            f"number {cond:.3g}): the {states[far]} mass {formula} = {H[far, far]:g} is far from the others "
+            f"({', '.join(f'{H[i, i]:g}' for i in range(n) if i != far)})",
+            field=field,
+        )
 
 
 def check_finite(P: np.ndarray, x0: np.ndarray) -> None:

@@ -398,3 +398,19 @@ def test_a_subnormal_propeller_k0_is_refused_not_a_zero_division(vessel_id: str,
     with pytest.raises(ModelError) as err:
         simulate.prepare(vessel_id, commands.Step(0.1), duration=3.0, overrides={"k_0": k_0})
     assert err.value.field == "R_0" and "k_0" in str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("vessel_id", "overrides", "field"),
+    [("container_son_nomoto", {"m_y": 1.7e308}, "m_y"), ("naval_vessel", {"I_xx": 1e30}, "K_pdot")],
+)
+def test_a_mass_matrix_too_ill_conditioned_to_invert_is_refused(
+    vessel_id: str, overrides: dict[str, float], field: str
+) -> None:
+    """Positive definite, yet np.linalg.inv raised "Singular matrix" (a 500): refused, naming the mass
+    farthest from the others; the published ships' mass matrices are well inside the bound."""
+    with pytest.raises(ModelError) as err:
+        simulate.prepare(vessel_id, commands.Step(0.1), duration=3.0, overrides=overrides)
+    assert err.value.field == field and "cannot be inverted in floating point" in str(err.value)
+    for vessel in VESSELS.values():
+        simulate.prepare(vessel, commands.Step(0.1), duration=3.0)
