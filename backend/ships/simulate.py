@@ -20,7 +20,7 @@ import numpy as np
 
 from backend.ships import analysis, autopilot, commands, integrate, linear_model, loads, work
 from backend.ships.environment import CALM, Current, Environment, Waves, Wind
-from backend.ships.errors import InputError
+from backend.ships.errors import InputError, ModelError
 from backend.ships.params import Values
 from backend.ships.vessels import get_vessel
 from backend.ships.vessels.base import WORK_SIZE, Built, Vessel, check_speed, rounded_up
@@ -195,7 +195,20 @@ def _limits(
         raise InputError(f"{vessel.id} takes no wind or wave loads", "wind" if env.windy else "waves")
     names = vessel.state_names
     integrated = linear_model.integrated_states(vessel, P) if vessel.rhs is linear_model.linear_rhs else names
-    return loads.pack(head, vessel.loads(values, speed), names, integrated, env, speed)
+    try:
+        model = vessel.loads(values, speed)
+    except (ZeroDivisionError, OverflowError, np.linalg.LinAlgError):  # a vessel's own check names better
+        model = None
+    if model is None or not np.all(np.isfinite(model.gain)):
+        raise ModelError(
+            "the parameters give wind and wave loads that are not finite (a size or mass far outside its "
+            "physical scale)",
+            "parameters",
+        )
+    lim = loads.pack(head, model, names, integrated, env, speed)
+    if not np.all(np.isfinite(lim)):
+        raise ModelError("the parameters give wind and wave loads that are not finite", "parameters")
+    return lim
 
 
 BUILD_CACHE_SIZE = 256

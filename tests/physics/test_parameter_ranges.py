@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from backend.ships import commands, sensitivity, simulate, terms, work
+from backend.ships.environment import Environment, Wind
 from backend.ships.errors import CancelledError, ModelError, ParameterError, ShipsError, WorkLimitError
 from backend.ships.params import ANY, Range
 from backend.ships.vessels import VESSELS, naval_vessel
@@ -414,3 +415,13 @@ def test_a_mass_matrix_too_ill_conditioned_to_invert_is_refused(
     assert err.value.field == field and "cannot be inverted in floating point" in str(err.value)
     for vessel in VESSELS.values():
         simulate.prepare(vessel, commands.Step(0.1), duration=3.0)
+
+
+@pytest.mark.parametrize(("kind", "value"), [("scale", 5e-324), ("override", 1e300)])
+def test_mariner_loads_of_an_extreme_length_are_refused_naming_it(kind: str, value: float) -> None:
+    """The loads' 1/2 rho L^5 was a ZeroDivisionError (L_pp x 5e-324) or an OverflowError (1e300 m)."""
+    sea = Environment(wind=Wind(15.0, 1.0))
+    given = {"scales": {"L_pp": value}} if kind == "scale" else {"overrides": {"L_pp": value}}
+    with pytest.raises(ModelError) as err:
+        simulate.prepare("mariner", commands.Step(0.1), duration=3.0, environment=sea, **given)  # type: ignore[arg-type]
+    assert err.value.field == "L_pp" and "not finite" in str(err.value)

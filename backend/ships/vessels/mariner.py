@@ -27,6 +27,7 @@ import numpy as np
 
 from backend.ships import docs, terms
 from backend.ships.dynamics import check_finite, check_mass_matrix
+from backend.ships.errors import ModelError
 from backend.ships.forces.hull import term_sum
 from backend.ships.jit import compiled
 from backend.ships.loads import LoadModel, windage
@@ -181,8 +182,17 @@ def loads(values: Values, speed: float) -> LoadModel:
     L = values["L_pp"]
     c = 0.5 * RHO
     gain = np.zeros((3, 4))
-    gain[0, 0] = 1.0 / ((values["m"] - values["X_udot"]) * c * L**3)
-    lateral = np.linalg.inv(prime_mass_matrix(values) * c * np.array([[L**3, L**4], [L**4, L**5]]))
+    try:  # L^5 of an admissible L_pp may overflow (1e300 m) or underflow (1e-320 m)
+        gain[0, 0] = 1.0 / ((values["m"] - values["X_udot"]) * c * L**3)
+        lateral = np.linalg.inv(prime_mass_matrix(values) * c * np.array([[L**3, L**4], [L**4, L**5]]))
+    except (ZeroDivisionError, OverflowError, np.linalg.LinAlgError):
+        lateral = np.full((2, 2), np.nan)
+    if not (math.isfinite(gain[0, 0]) and np.all(np.isfinite(lateral))):
+        raise ModelError(
+            "the wind and wave loads' dimensional masses (1/2 rho L^3 ... L^5) are not finite for "
+            f"L_pp = {L:g} m",
+            field="L_pp",
+        )
     gain[1:, [1, 3]] = lateral
     return LoadModel(
         targets=("u", "v", "r"),
