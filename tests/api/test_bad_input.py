@@ -255,8 +255,10 @@ def test_extreme_parameters_give_a_finite_linear_model_or_a_422(
 ) -> None:
     """They were 200s with nulls in the Nomoto constants or transfer functions, and I_xx 1e300 a 500."""
     resp = client.post("/linearizations", json={"vessel": "container_rpmm", "parameters": parameters})
-    if resp.status_code == 422:
-        assert resp.json()["errors"][0]["field"].startswith("parameters"), resp.text
+    if resp.status_code == 422:  # naming the parameters, or the one a mass matrix's refusal names
+        field = resp.json()["errors"][0]["field"]
+        names = {p["name"] for p in client.get("/vessels/container_rpmm").json()["parameters"]}
+        assert field.startswith("parameters") or field in names, resp.text
         return
     assert resp.status_code == 200, resp.text
     body = resp.json()
