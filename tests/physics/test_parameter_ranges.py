@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from backend.ships import commands, sensitivity, simulate, terms, work
+from backend.ships.environment import Environment, Wind
 from backend.ships.errors import CancelledError, ModelError, ParameterError, ShipsError, WorkLimitError
 from backend.ships.params import ANY, Range
 from backend.ships.vessels import VESSELS, naval_vessel
@@ -388,3 +389,39 @@ def test_a_cancelled_budget_stops_a_run_within_one_chunk() -> None:
     expired = work.Budget(deadline_s=0.0)
     with pytest.raises(CancelledError, match="deadline"):
         simulate.simulate_batch("naval_vessel", commands.Step(0.1), [simulate.Variant()] * 3, budget=expired)
+
+
+@pytest.mark.parametrize("k_0", [5e-324, 1e-310])
+@pytest.mark.parametrize("vessel_id", ["kvlcc2", "kvlcc2_l7"])
+def test_a_subnormal_propeller_k0_is_refused_not_a_zero_division(vessel_id: str, k_0: float) -> None:
+    """k_0 = 5e-324 overflowed 1/J to infinity and J to 0: a ZeroDivisionError (500) in the self-propulsion
+    speed; now no propeller speed balances the resistance, a refusal naming the balance's parameters."""
+    with pytest.raises(ModelError) as err:
+        simulate.prepare(vessel_id, commands.Step(0.1), duration=3.0, overrides={"k_0": k_0})
+    assert err.value.field == "R_0" and "k_0" in str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("vessel_id", "overrides", "field"),
+    [("container_son_nomoto", {"m_y": 1.7e308}, "m_y"), ("naval_vessel", {"I_xx": 1e30}, "K_pdot")],
+)
+def test_a_mass_matrix_too_ill_conditioned_to_invert_is_refused(
+    vessel_id: str, overrides: dict[str, float], field: str
+) -> None:
+    """Positive definite, yet np.linalg.inv raised "Singular matrix" (a 500): refused, naming the mass
+    farthest from the others; the published ships' mass matrices are well inside the bound."""
+    with pytest.raises(ModelError) as err:
+        simulate.prepare(vessel_id, commands.Step(0.1), duration=3.0, overrides=overrides)
+    assert err.value.field == field and "cannot be inverted in floating point" in str(err.value)
+    for vessel in VESSELS.values():
+        simulate.prepare(vessel, commands.Step(0.1), duration=3.0)
+
+
+@pytest.mark.parametrize(("kind", "value"), [("scale", 5e-324), ("override", 1e300)])
+def test_mariner_loads_of_an_extreme_length_are_refused_naming_it(kind: str, value: float) -> None:
+    """The loads' 1/2 rho L^5 was a ZeroDivisionError (L_pp x 5e-324) or an OverflowError (1e300 m)."""
+    sea = Environment(wind=Wind(15.0, 1.0))
+    given = {"scales": {"L_pp": value}} if kind == "scale" else {"overrides": {"L_pp": value}}
+    with pytest.raises(ModelError) as err:
+        simulate.prepare("mariner", commands.Step(0.1), duration=3.0, environment=sea, **given)  # type: ignore[arg-type]
+    assert err.value.field == "L_pp" and "not finite" in str(err.value)

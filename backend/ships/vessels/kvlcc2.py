@@ -362,7 +362,7 @@ def self_propulsion_speed(values: Values, speed: float) -> float:
         values["w_P0"],
         (values["k_0"], values["k_1"], values["k_2"]),
     )
-    if not math.isfinite(J):
+    if not (math.isfinite(J) and J > 0.0):
         raise ModelError(
             "no propeller speed balances the resistance straight ahead: K_T(J) / J^2 never reaches "
             "R_0' L d / (2 (1 - t_P) (1 - w_P0)^2 D_P^2) (set n_P, or change R_0 or k_0..k_2)",
@@ -568,6 +568,11 @@ def _vessel(vessel_id: str, name: str, description: str, table: ParameterTable) 
         notes=NOTES,
         analytic=analytic,
         loads=loads,
+        min_speed_reason=(
+            "the MMG standard method is a model of a ship under way: hull forces in v' = v/U and r' = rL/U, "
+            "the propeller at its advance ratio; below a fifth of the test speed (3 kn at full scale, "
+            "Froude-scaled for the tank model) a ship has no steerage way"
+        ),
     )
 
 
