@@ -6,6 +6,7 @@ controls show the settings of the run the worker makes (:meth:`Controls.show_set
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import viser
@@ -302,7 +303,9 @@ class Controls:
                 f"_{detail.description}_  \nL = {detail.length_m:g} m, {detail.dof} DOF"
                 + ("" if detail.dof >= 4 else " (no roll: the ship stays upright)")
             )
-            self.speed.min, self.speed.max = round(0.3 * u, 1), round(1.6 * u, 1)
+            # never below the vessel's published minimum (the Mariner's 0.6 U0), on the slider's 0.1 grid
+            lowest = max(round(0.3 * u, 1), math.ceil(detail.min_speed_m_s * 10.0 - 1e-9) / 10.0)
+            self.speed.min, self.speed.max = lowest, round(1.6 * u, 1)
             self.speed.value = u
             self.max_angle.value = detail.steering.max_angle_deg
             self.max_rate.value = detail.steering.max_rate_deg_s

@@ -12,6 +12,7 @@ from backend.api import errors, jobs, security
 from backend.api.convert import sensitivity as convert
 from backend.api.routes.deps import ERRORS, TOKEN_ERRORS, BearerDep, GateDep, SecurityDep, body_doc, parse
 from backend.ships import sensitivity, work
+from backend.ships.vessels import VESSELS
 from shared_models import ErrorBody
 from shared_models.sensitivity import (
     SensitivityJob,
@@ -111,7 +112,9 @@ async def create_sensitivity(request: Request, reg: JobsDep, conf: SettingsDep, 
     responses={404: {"model": ErrorBody}},
 )
 def get_sensitivity_options(
-    vessel_id: Annotated[str, Path(description="Vessel id, see GET /api/v1/vessels.")],
+    vessel_id: Annotated[
+        str, Path(description="Vessel id, see GET /api/v1/vessels.", examples=list(VESSELS))
+    ],
     reg: JobsDep,
     conf: SettingsDep,
 ) -> SensitivityOptions:

@@ -1,6 +1,8 @@
 from __future__ import annotations
 
-from fastapi import APIRouter
+from typing import Annotated
+
+from fastapi import APIRouter, Path
 
 from backend.api.convert import vessels as convert
 from backend.api.convert.common import vessel_for
@@ -16,5 +18,9 @@ def list_vessels() -> list[VesselSummary]:
 
 
 @router.get("/{vessel_id}", summary="One vessel with every parameter", responses={404: {"model": ErrorBody}})
-def read_vessel(vessel_id: str) -> VesselDetail:
+def read_vessel(
+    vessel_id: Annotated[
+        str, Path(description="Vessel id, see GET /api/v1/vessels.", examples=list(VESSELS))
+    ],
+) -> VesselDetail:
     return convert.vessel_detail(vessel_for(vessel_id))
