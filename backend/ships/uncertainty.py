@@ -12,6 +12,12 @@ parameter's admissible range (``params.py``: a sign the model's equations need, 
 **redrawn**, from the same sample's generator, at most :data:`MAX_REDRAWS` times: the samples then follow the
 distribution truncated to the admissible set, never a value clipped onto its edge (which would pile
 probability on the boundary). The number of redraws is reported.
+
+Memory: a simulation study keeps its samples in :class:`Bands`, one preallocated float32 array per series
+(samples x time), filled chunk by chunk as the chunks arrive (a chunk's float64 series are dropped as soon
+as they are copied in), and takes the percentiles per block of the time axis. A chunk holds at most
+:data:`CHUNK_OUTPUT` output samples (its batch's float64 arrays are then at most the largest single run's),
+so a study of long runs has fewer samples per chunk: the chunks still depend on the study alone.
 """
 
 from __future__ import annotations
@@ -30,6 +36,8 @@ from backend.ships.vessels import get_vessel
 from backend.ships.vessels.base import Vessel
 
 CHUNK = 50  # samples per chunk: the unit of work of every engine (local threads or Dask tasks)
+CHUNK_OUTPUT = work.LIMITS.max_samples_per_run  # output samples per chunk of a simulation study, at most
+PERCENTILE_BLOCK = 1_000_000  # values (samples x times) per block of the time axis for the percentiles
 MAX_REDRAWS = 100
 DISTRIBUTIONS = ("normal", "uniform")
 PERCENTILES = (5.0, 50.0, 95.0)
@@ -95,8 +103,22 @@ class Plan:
     task: SimulationTask | ManoeuvreTask
 
     @property
+    def chunk_size(self) -> int:
+        """Samples per chunk: :data:`CHUNK`, fewer for long runs (at most :data:`CHUNK_OUTPUT` output samples
+        in a chunk), at least one. Fixed by the study, never by the engine."""
+        if isinstance(self.task, SimulationTask):
+            return max(1, min(CHUNK, CHUNK_OUTPUT // output_samples(self.task)))
+        return CHUNK
+
+    @property
     def chunks(self) -> list[range]:
-        return [range(i, min(i + CHUNK, self.samples)) for i in range(0, self.samples, CHUNK)]
+        size = self.chunk_size
+        return [range(i, min(i + size, self.samples)) for i in range(0, self.samples, size)]
+
+
+def output_samples(task: SimulationTask) -> int:
+    """Samples of one run on the run's grid (``simulate``'s own count)."""
+    return math.floor(task.duration / task.sample_time + 1e-9) + 1
 
 
 def plan(
@@ -185,27 +207,73 @@ class SampleMetrics:
 Summarise = Callable[[manoeuvres.Setup, manoeuvres.Outcome], dict[str, Any]]
 
 
+@dataclass(frozen=True)
+class SeriesChunk:
+    """A chunk of a simulation study as an engine hands it on: per sample its redraws and status, and the
+    series of the samples that ran to the end (``full``), in float32, ``values[k, j]`` the series
+    ``names[k]`` of the ``j``-th full sample (index order). A diverged sample's series are not kept: the
+    bands leave it out."""
+
+    indices: tuple[int, ...]
+    redraws: tuple[int, ...]
+    full: tuple[bool, ...]
+    names: tuple[str, ...]
+    values: np.ndarray  # float32 (len(names), sum(full), n_time)
+
+
+def _batch(
+    p: Plan, task: SimulationTask, drawn: Sequence[tuple[dict[str, float], int]], budget: work.Budget | None
+) -> list[simulate.SimulationResult]:
+    return simulate.simulate_batch(
+        get_vessel(p.vessel_id),
+        task.command,
+        [simulate.Variant(overrides=p.overrides, scales=s) for s, _ in drawn],
+        duration=task.duration,
+        sample_time=task.sample_time,
+        speed=task.speed,
+        initial_heel=task.initial_heel,
+        budget=budget,
+        environment=task.environment,
+        workers=1,
+    )
+
+
+def evaluate_chunk(
+    p: Plan, indices: Sequence[int], summarise: Summarise | None = None, budget: work.Budget | None = None
+) -> SeriesChunk | list[SampleMetrics]:
+    """A chunk as the engines evaluate it: a simulation's samples packed into a :class:`SeriesChunk` (each
+    float64 series dropped once it is copied), a manoeuvre's as :func:`evaluate` gives them."""
+    task = p.task
+    if not isinstance(task, SimulationTask):
+        return evaluate(p, indices, summarise, budget)  # type: ignore[return-value]
+    drawn = [draw(p, i) for i in indices]
+    results = _batch(p, task, drawn, budget)
+    n_time = output_samples(task)
+    full = tuple(res.status == "ok" and len(res.time) == n_time for res in results)
+    names = tuple(results[0].series) if results else ()
+    values = np.empty((len(names), sum(full), n_time), dtype=np.float32)
+    j = 0
+    for k in range(len(results)):
+        series = results[k].series
+        if full[k]:
+            for n, name in enumerate(names):
+                values[n, j] = series.pop(name)
+            j += 1
+        series.clear()  # the float64 copies go now, not when the whole chunk is done
+    return SeriesChunk(tuple(indices), tuple(r for _, r in drawn), full, names, values)
+
+
 def evaluate(
     p: Plan, indices: Sequence[int], summarise: Summarise | None = None, budget: work.Budget | None = None
 ) -> list[SampleSeries] | list[SampleMetrics]:
-    """Samples ``indices`` of the study. A simulation is one batch of runs; a manoeuvre runs per sample
-    and is reduced by ``summarise`` (a module-level function, so that a Dask worker can be sent it)."""
+    """Samples ``indices`` of the study, each whole (float64 series). A simulation is one batch of runs; a
+    manoeuvre runs per sample and is reduced by ``summarise`` (a module-level function, so that a Dask
+    worker can be sent it)."""
     vessel = get_vessel(p.vessel_id)
     drawn = [draw(p, i) for i in indices]
     task = p.task
     if isinstance(task, SimulationTask):
-        results = simulate.simulate_batch(
-            vessel,
-            task.command,
-            [simulate.Variant(overrides=p.overrides, scales=s) for s, _ in drawn],
-            duration=task.duration,
-            sample_time=task.sample_time,
-            speed=task.speed,
-            initial_heel=task.initial_heel,
-            budget=budget,
-            environment=task.environment,
-            workers=1,
-        )
+        results = _batch(p, task, drawn, budget)
         return [
             SampleSeries(i, r, res.status, len(res.time), dict(res.series))
             for i, (_, r), res in zip(indices, drawn, results, strict=True)
@@ -255,14 +323,68 @@ def stats(values: Sequence[float | None]) -> dict[str, float | int | None]:
     }
 
 
+class Bands:
+    """The samples of a simulation study as its chunks arrive, then the 5/50/95 % of every series at each
+    time over the samples that ran to the end (a diverged run is left out: its series stop).
+
+    Each series is kept in one float32 array of ``samples`` x ``n_time``, allocated when the first chunk
+    with full samples arrives and filled in the order the chunks come (the percentiles do not depend on the
+    order). :meth:`percentiles` takes them per block of the time axis, of at most
+    :data:`PERCENTILE_BLOCK` values, in float64 from the float32 values, and releases the series' array.
+    So a study holds ``4 x samples x n_time`` bytes per series (14 series of 2 000 000 values: 112 MB) and,
+    at any time, one block in float64."""
+
+    def __init__(self, samples: int, n_time: int) -> None:
+        self.samples = samples
+        self.n_time = n_time
+        self.full = 0  # samples stored
+        self.diverged = 0  # samples left out
+        self.redraws = 0
+        self._store: dict[str, np.ndarray] = {}
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self._store)
+
+    def add(self, chunk: SeriesChunk) -> None:
+        k = chunk.values.shape[1]
+        if k and not self._store:
+            self._store = {n: np.empty((self.samples, self.n_time), np.float32) for n in chunk.names}
+        if k and (chunk.names != self.names or chunk.values.shape[2] != self.n_time):
+            raise ValueError("a chunk of another study")
+        for n, name in enumerate(chunk.names if k else ()):
+            self._store[name][self.full : self.full + k] = chunk.values[n]
+        self.full += k
+        self.diverged += len(chunk.indices) - k
+        self.redraws += sum(chunk.redraws)
+
+    def percentiles(self, name: str) -> np.ndarray:
+        """:data:`PERCENTILES` of series ``name`` at each time, (3, n_time) float64, computed in float64 from
+        the stored float32 values; the series' array is released."""
+        store = self._store.pop(name)
+        out = np.empty((len(PERCENTILES), self.n_time))
+        step = max(1, PERCENTILE_BLOCK // max(1, self.full))
+        for t0 in range(0, self.n_time, step):
+            block = store[: self.full, t0 : t0 + step].astype(np.float64)
+            out[:, t0 : t0 + step] = np.percentile(block, PERCENTILES, axis=0)
+        return out
+
+
 def bands(samples: Sequence[SampleSeries], n_time: int) -> tuple[dict[str, np.ndarray], int]:
-    """5/50/95 % of every series at each time over the samples that ran to the end (a diverged run is left
-    out: its series stop), as arrays (3, n_time); and how many were left out."""
-    full = [s for s in samples if s.status == "ok" and s.n_valid == n_time]
-    if not full:
-        return {}, len(samples)
-    out = {}
-    for name in full[0].series:
-        stack = np.stack([s.series[name] for s in full])
-        out[name] = np.percentile(stack, PERCENTILES, axis=0)
-    return out, len(samples) - len(full)
+    """5/50/95 % of every series at each time over the samples that ran to the end, as arrays (3, n_time);
+    and how many were left out: :class:`Bands` of these samples (float32 storage)."""
+    acc = Bands(len(samples), n_time)
+    full = tuple(s.status == "ok" and s.n_valid == n_time for s in samples)
+    kept = [s for s, f in zip(samples, full, strict=True) if f]
+    names = tuple(kept[0].series) if kept else ()
+    values = np.array([[s.series[name] for s in kept] for name in names], dtype=np.float32)
+    acc.add(
+        SeriesChunk(
+            tuple(s.index for s in samples),
+            tuple(s.redraws for s in samples),
+            full,
+            names,
+            values.reshape(len(names), len(kept), n_time),
+        )
+    )
+    return {name: acc.percentiles(name) for name in acc.names}, acc.diverged
