@@ -39,11 +39,15 @@ def request(samples: int) -> UncertaintyRequest:
 
 def timed(engine: engines.LocalEngine | engines.DaskEngine, samples: int, repeat: int) -> list[float]:
     p = plan(request(samples))
-    engine.run(plan(request(2 * 50)), summarise_manoeuvre, work.Budget())  # warm: kernels loaded everywhere
+
+    def drop(_: object) -> None:  # the chunks' summaries: the time is the engine's
+        pass
+
+    engine.run(plan(request(2 * 50)), summarise_manoeuvre, work.Budget(), drop)  # warm: kernels everywhere
     out = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        engine.run(p, summarise_manoeuvre, work.Budget())
+        engine.run(p, summarise_manoeuvre, work.Budget(), drop)
         out.append(time.perf_counter() - t0)
     return out
 

@@ -2,9 +2,11 @@
 cluster when ``RUDDERLAB_DASK_SCHEDULER`` names its scheduler (``tcp://host:8786``; scheduler and workers
 started with Dask's own ``dask scheduler`` / ``dask worker`` commands, docker-compose runs one).
 
-Both evaluate the study's own chunks (:data:`backend.ships.uncertainty.CHUNK` samples each, fixed by the
-study) with :func:`backend.ships.uncertainty.evaluate`, and return the samples in index order: the numbers
-are identical whatever the engine and the number of workers (each sample draws from its own seed).
+Both evaluate the study's own chunks (:attr:`backend.ships.uncertainty.Plan.chunks`, fixed by the study)
+with :func:`backend.ships.uncertainty.evaluate_chunk` and hand each chunk, as it arrives, to the caller's
+``consume`` in the calling thread: the caller keeps what it needs (``convert/uncertainty.py``) and the
+chunk goes. The numbers are identical whatever the engine and the number of workers (each sample draws
+from its own seed; what depends on the order of arrival is put back in index order).
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ import logging
 import os
 import threading
 import uuid
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from typing import Any, Protocol
 
@@ -24,7 +26,8 @@ log = logging.getLogger("rudderlab.engines")
 DASK_ENV = "RUDDERLAB_DASK_SCHEDULER"
 DASK_CONNECT_TIMEOUT_S = 10.0
 
-Samples = list[Any]  # SampleSeries or SampleMetrics, in index order
+Chunk = Any  # uncertainty.SeriesChunk, or a list of uncertainty.SampleMetrics
+Consume = Callable[[Chunk], None]
 
 
 class EngineUnavailableError(Exception):
@@ -34,22 +37,16 @@ class EngineUnavailableError(Exception):
 class Engine(Protocol):
     name: str
 
-    def workers(self) -> int: ...
-
     def run(
         self,
         plan: uncertainty.Plan,
         summarise: uncertainty.Summarise | None,
         budget: work.Budget,
-        on_chunk: Callable[[int], None] | None = None,
-    ) -> Samples: ...
-
-
-def _flatten(parts: dict[int, Sequence[Any]], n_chunks: int) -> Samples:
-    out: Samples = []
-    for k in range(n_chunks):
-        out.extend(parts[k])
-    return out
+        consume: Consume,
+    ) -> int:
+        """Every chunk of ``plan``, each handed to ``consume`` (in this thread) as it arrives; returns the
+        number of workers that computed them."""
+        ...
 
 
 class LocalEngine:
@@ -60,43 +57,36 @@ class LocalEngine:
     def __init__(self, threads: int | None = None) -> None:
         self.threads = threads or os.cpu_count() or 1
 
-    def workers(self) -> int:
-        return self.threads
-
     def run(
         self,
         plan: uncertainty.Plan,
         summarise: uncertainty.Summarise | None,
         budget: work.Budget,
-        on_chunk: Callable[[int], None] | None = None,
-    ) -> Samples:
-        chunks = plan.chunks
-        parts: dict[int, Sequence[Any]] = {}
-        with ThreadPoolExecutor(self.threads, thread_name_prefix="rudderlab-mc") as pool:
-            pending: dict[Future[Sequence[Any]], int] = {
-                pool.submit(uncertainty.evaluate, plan, list(c), summarise, budget): k
-                for k, c in enumerate(chunks)
+        consume: Consume,
+    ) -> int:
+        with ThreadPoolExecutor(
+            self.threads, thread_name_prefix="rudderlab-mc", initializer=work.lower_priority
+        ) as pool:
+            pending: set[Future[Chunk]] = {
+                pool.submit(uncertainty.evaluate_chunk, plan, list(c), summarise, budget) for c in plan.chunks
             }
             try:
                 while pending:
-                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                    for f in done:
-                        k = pending.pop(f)
-                        parts[k] = f.result()
-                        if on_chunk is not None:
-                            on_chunk(len(chunks[k]))
+                    done, pending = wait(pending, return_when=FIRST_COMPLETED)
+                    while done:  # each future, and its chunk with it, goes once consumed
+                        consume(done.pop().result())
                     budget.check()  # cancelled or past the deadline: stop here
             finally:
                 for f in pending:
                     f.cancel()
-        return _flatten(parts, len(chunks))
+        return self.threads
 
 
 def _evaluate_chunk(
     plan: uncertainty.Plan, indices: list[int], summarise: uncertainty.Summarise | None
-) -> Sequence[Any]:
+) -> Chunk:
     """A Dask task: one chunk, on a worker (no budget there: a cancel drops the futures)."""
-    return uncertainty.evaluate(plan, indices, summarise)
+    return uncertainty.evaluate_chunk(plan, indices, summarise)
 
 
 class DaskEngine:
@@ -143,31 +133,26 @@ class DaskEngine:
         plan: uncertainty.Plan,
         summarise: uncertainty.Summarise | None,
         budget: work.Budget,
-        on_chunk: Callable[[int], None] | None = None,
-    ) -> Samples:
+        consume: Consume,
+    ) -> int:
         from distributed import as_completed
 
+        workers = self.workers()
         client = self.client()
-        chunks = plan.chunks
         run = uuid.uuid4().hex
         futures = [
             client.submit(
                 _evaluate_chunk, plan, list(c), summarise, pure=False, key=f"rudderlab-mc-{run}-{k}"
             )
-            for k, c in enumerate(chunks)
+            for k, c in enumerate(plan.chunks)
         ]
-        index = {f.key: k for k, f in enumerate(futures)}
-        parts: dict[int, Sequence[Any]] = {}
         try:
             for f in as_completed(futures, loop=client.loop):  # type: ignore[no-untyped-call]
-                k = index[f.key]
-                parts[k] = f.result()
-                if on_chunk is not None:
-                    on_chunk(len(chunks[k]))
+                consume(f.result())
                 budget.check()
         finally:
             client.cancel([f for f in futures if not f.done()])
-        return _flatten(parts, len(chunks))
+        return workers
 
     def close(self) -> None:
         with self._lock:

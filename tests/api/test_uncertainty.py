@@ -18,8 +18,10 @@ import httpx
 import numpy as np
 import pytest
 
+from backend.api.convert import uncertainty as convert
 from backend.ships import uncertainty
 from backend.ships.vessels import get_vessel
+from shared_models.uncertainty import UncertaintyRequest
 from tests.conftest import backend_server, free_port
 
 SIM = {
@@ -30,6 +32,7 @@ SIM = {
     "spread": {"distribution": "normal", "percent": 10},
     "simulation": {"rudder": {"kind": "step", "angle_deg": 10}, "duration_s": 60},
 }
+LONG = {**SIM, "samples": 7, "simulation": {**SIM["simulation"], "duration_s": 6666.5}}
 TURN = {
     "vessel": "container_rpmm",
     "samples": 60,
@@ -37,8 +40,11 @@ TURN = {
     "spread": {"percent": 10},
     "manoeuvre": {"kind": "turning_circle", "sample_time_s": 0.5},
 }
+F32_BOUND = 3 * 2.0**-24  # the answer's error relative to the samples' magnitude (float32 storage)
 POLL_S = 0.05  # the interval between two GETs while waiting for a job's state: a condition, not a time
 CLUSTER_TIMEOUT_S = 180.0  # a safety net: the wait is for the workers to register, not for time
+HANG_GUARD_S = 300.0  # a safety net on every wait for a condition: a machine that has stalled, not time
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def post(client: httpx.Client, body: dict[str, Any]) -> httpx.Response:
@@ -68,8 +74,13 @@ def test_simulation_bands_equal_the_percentiles_of_single_runs(client: httpx.Cli
     for name in ("yaw_rate_deg_s", "heel_deg", "heading_deg"):
         stack = np.array([r[name] for r in runs])
         expected = np.percentile(stack, [5, 50, 95], axis=0)
+        # the samples are kept in float32 and the answer is float32 (docs/uncertainty.md): at most three
+        # float32 roundings (a sample, the percentile, its decimal text) of the largest sample at that time
+        bound = F32_BOUND * np.max(np.abs(stack), axis=0)
         for k, key in enumerate(("p5", "p50", "p95")):
-            np.testing.assert_allclose(body["percentiles"][key][name], expected[k], rtol=0, atol=1e-12)
+            error = np.abs(np.array(body["percentiles"][key][name]) - expected[k])
+            assert np.all(error <= bound), (name, key, np.max(error / np.maximum(bound, 1e-300)))
+            assert np.max(error) < 1e-6 * np.max(np.abs(stack))
     p5, p95 = (
         np.array(body["percentiles"]["p5"]["heel_deg"]),
         np.array(body["percentiles"]["p95"]["heel_deg"]),
@@ -183,7 +194,13 @@ def dask_cluster() -> Iterator[str]:
     procs = []
     with tempfile.TemporaryDirectory() as tmp:
         log = Path(tmp)
-        common = {"stdout": subprocess.DEVNULL, "env": dict(os.environ, PYTHONUNBUFFERED="1")}
+        # the workers import this checkout's physics, as the server under test does (an installed copy of the
+        # project elsewhere, a worktree's shared environment, must not answer instead)
+        path = os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
+        common = {
+            "stdout": subprocess.DEVNULL,
+            "env": dict(os.environ, PYTHONUNBUFFERED="1", PYTHONPATH=path),
+        }
         procs.append(
             subprocess.Popen(
                 [dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
@@ -237,16 +254,43 @@ def dask_cluster() -> Iterator[str]:
 def test_the_same_seed_gives_identical_numbers_on_a_two_worker_dask_cluster(
     client: httpx.Client, dask_cluster: str
 ) -> None:
-    local = {"sim": post(client, SIM).json(), "turn": post(client, TURN).json()}
+    # LONG: chunks of 3 samples (runs of 66 666 output samples: 200 000 a chunk), in any order on two workers
+    chunks = convert.plan(UncertaintyRequest.model_validate(LONG)).chunks
+    assert chunks == [range(0, 3), range(3, 6), range(6, 7)]
+    studies = {"sim": SIM, "turn": TURN, "long": LONG}
+    local = {key: post(client, body).json() for key, body in studies.items()}
     with (
         backend_server(RUDDERLAB_DASK_SCHEDULER=dask_cluster) as (base, _),
         httpx.Client(base_url=f"{base}/api/v1", timeout=300) as c,
     ):
-        remote = {"sim": post(c, SIM).json(), "turn": post(c, TURN).json()}
-    for key in local:
+        remote = {key: post(c, body).json() for key, body in studies.items()}
+        job = post(c, {**TURN, "mode": "job"})
+        assert job.status_code == 202
+        remote["job"] = ended_job(f"{base}/api/v1", job.json()["job_id"])["result"]
+    local["job"] = local["turn"]
+    for key in remote:
         assert remote[key]["engine"] == "dask" and remote[key]["workers"] == 2
         same = {k: v for k, v in remote[key].items() if k not in ("engine", "workers", "compute_ms")}
         assert same == {k: v for k, v in local[key].items() if k not in ("engine", "workers", "compute_ms")}
+    assert len(local["long"]["time_s"]) == 66_666 and local["long"]["diverged"] == 0
+
+
+def wait_for(what: str, condition: Any) -> Any:
+    """Poll ``condition`` until it gives a true value; the safety net is for a machine that has stalled."""
+    deadline = time.monotonic() + HANG_GUARD_S
+    while not (value := condition()):
+        assert time.monotonic() < deadline, f"never: {what}"
+        time.sleep(POLL_S)
+    return value
+
+
+def ended_job(api: str, job_id: str) -> dict[str, Any]:
+    def ended() -> dict[str, Any] | None:
+        job: dict[str, Any] = httpx.get(f"{api}/uncertainty/{job_id}", timeout=60).json()
+        return job if job["status"] not in ("queued", "running") else None
+
+    result: dict[str, Any] = wait_for(f"job {job_id} ends", ended)
+    return result
 
 
 def test_a_dask_scheduler_that_is_down_is_a_503_and_the_rest_answers() -> None:

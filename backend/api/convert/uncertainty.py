@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
+import ctypes
+import io
 import math
+import os
 import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import orjson
 
 from backend.api import errors, render
 from backend.api.convert import manoeuvres as manoeuvre_convert
@@ -25,11 +31,19 @@ from shared_models.uncertainty import (
     UncertaintyResponse,
 )
 
+SYNC_MAX_OUTPUT_ENV = "RUDDERLAB_UNCERTAINTY_SYNC_MAX_OUTPUT"
 SYNC_MAX_SAMPLES = 2000  # a simulation study answered at once: at most this many samples ...
-SYNC_MAX_STEPS = 600_000  # ... and output samples in all (a few seconds on 2 cores)
+# ... and output samples in all (a few seconds on 2 cores); the environment variable may change it
+SYNC_MAX_STEPS = int(os.environ.get(SYNC_MAX_OUTPUT_ENV, "600000"))
 SYNC_MAX_MANOEUVRES = 100  # a manoeuvre study answered at once (a turning circle takes ~20 ms)
 
+# The most a study may add to the server process's memory over its idle level, for any study the limits
+# allow (samples x output samples <= 2 000 000 per series, up to 100 000 samples): measured by
+# tests/api/test_uncertainty_memory.py, figures in docs/uncertainty.md. /health may publish it.
+MAX_STUDY_MEMORY_MB = 300
+
 FIELDS = {"spread": "spread", "samples": "samples", "parameters": "parameters"}
+NUMPY = orjson.OPT_SERIALIZE_NUMPY
 
 
 def simulation_request(req: UncertaintyRequest) -> SimulationRequest:
@@ -150,13 +164,102 @@ def summarise_manoeuvre(setup: manoeuvres.Setup, outcome: manoeuvres.Outcome) ->
     return {"metrics": scalars, "criteria": criteria, "side": outcome.side}
 
 
-def execute(p: uncertainty.Plan, engine: Engine, budget: work.Budget, on_chunk: Any = None) -> bytes:
-    """Every sample on ``engine``, reduced to the response (JSON bytes)."""
+@dataclass
+class Collected:
+    """What a study keeps of its chunks: the bands' float32 samples (simulation) or the summaries as columns
+    (manoeuvre), and how many workers computed them."""
+
+    bands: uncertainty.Bands | None
+    columns: MetricColumns | None
+    workers: int
+    t0: float  # when the study started (perf_counter)
+
+
+@dataclass(frozen=True)
+class Planned:
+    """A checked study for a remote engine: computed outside the compute slots (``routes/uncertainty.py``)
+    with the request's own budget."""
+
+    plan: uncertainty.Plan
+    budget: work.Budget
+
+
+class MetricColumns:
+    """A manoeuvre study's summaries as they arrive, by sample index: each metric and each criterion's value
+    (float64, NaN for none) and verdict (int8: 1 pass, 0 fail, -1 none); the names, limits, units and side of
+    the lowest-indexed sample that ran to the end (as the study at once took them)."""
+
+    def __init__(self, samples: int) -> None:
+        self.samples = samples
+        self.ok = np.zeros(samples, dtype=bool)
+        self.redraws = 0
+        self.names: list[str] = []
+        self.criteria: list[dict[str, Any]] = []
+        self.side = ""
+        self._first = samples
+        self.values = np.empty((0, samples))
+        self.criterion_values = np.empty((0, samples))
+        self.verdicts = np.empty((0, samples), dtype=np.int8)
+
+    def add(self, chunk: list[uncertainty.SampleMetrics]) -> None:
+        for s in chunk:
+            self.redraws += s.redraws
+            if s.status != "ok":
+                continue
+            metrics, criteria = s.summary["metrics"], s.summary["criteria"]
+            if not self.ok.any():
+                self.names = list(metrics)
+                self.values = np.full((len(self.names), self.samples), np.nan)
+                self.criterion_values = np.full((len(criteria), self.samples), np.nan)
+                self.verdicts = np.full((len(criteria), self.samples), -1, dtype=np.int8)
+            if len(criteria) != self.verdicts.shape[0]:
+                raise ValueError("samples of one manoeuvre with different criteria")
+            if s.index < self._first:
+                self._first = s.index
+                self.side = s.summary["side"]
+                self.criteria = [{k: c[k] for k in ("name", "limit", "unit")} for c in criteria]
+            i = s.index
+            self.ok[i] = True
+            for m, name in enumerate(self.names):
+                v = metrics[name]
+                self.values[m, i] = math.nan if v is None else float(v)
+            for k, c in enumerate(criteria):
+                self.criterion_values[k, i] = math.nan if c["value"] is None else float(c["value"])
+                self.verdicts[k, i] = -1 if c["passed"] is None else int(bool(c["passed"]))
+
+
+def collect(
+    p: uncertainty.Plan, engine: Engine, budget: work.Budget, on_chunk: Callable[[int], None] | None = None
+) -> Collected:
+    """Every chunk of the study on ``engine``, kept as it arrives (:class:`backend.ships.uncertainty.Bands`
+    or :class:`MetricColumns`); ``on_chunk(samples)`` after each."""
     t0 = time.perf_counter()
-    workers = engine.workers()
-    summarise = None if isinstance(p.task, uncertainty.SimulationTask) else summarise_manoeuvre
+    tune_malloc()
+    simulation = isinstance(p.task, uncertainty.SimulationTask)
+    bands = uncertainty.Bands(p.samples, uncertainty.output_samples(p.task)) if simulation else None  # type: ignore[arg-type]
+    columns = None if simulation else MetricColumns(p.samples)
+
+    def consume(chunk: Any) -> None:
+        if bands is not None:
+            bands.add(chunk)
+            n = len(chunk.indices)
+        else:
+            assert columns is not None
+            columns.add(chunk)
+            n = len(chunk)
+        if on_chunk is not None:
+            on_chunk(n)
+
+    summarise = None if simulation else summarise_manoeuvre
     with errors.physics(FIELDS):
-        samples = engine.run(p, summarise, budget, on_chunk)
+        workers = engine.run(p, summarise, budget, consume)
+    return Collected(bands, columns, workers, t0)
+
+
+def answer_parts(p: uncertainty.Plan, c: Collected, engine: str) -> Iterator[bytes]:
+    """The answer of a collected study, the percentiles (simulation) or statistics (manoeuvre), as JSON
+    rendered part by part (blocks of :data:`backend.api.render.BLOCK` values) as it is iterated; the
+    samples are released once their percentiles are taken."""
     base = {
         "vessel": p.vessel_id,
         "samples": p.samples,
@@ -164,64 +267,157 @@ def execute(p: uncertainty.Plan, engine: Engine, budget: work.Budget, on_chunk: 
         "distribution": p.spread.distribution,
         "parameters": list(p.parameters),
         "spread_percent": dict(p.spread.percent),
-        "engine": engine.name,
-        "workers": workers,
-        "redraws": sum(s.redraws for s in samples),
+        "engine": engine,
+        "workers": c.workers,
     }
-    if isinstance(p.task, uncertainty.SimulationTask):
-        n_time = math.floor(p.task.duration / p.task.sample_time + 1e-9) + 1
-        raw, excluded = uncertainty.bands(samples, n_time)
-        arrays = {api: raw[name] * factor for api, (name, factor) in SERIES.items() if name in raw}
-        empty = Series(**{name: [] for name in arrays})
-        model = UncertaintyResponse(
-            **base,
-            kind="simulation",
-            diverged=excluded,
-            time_s=[],
-            percentiles=Percentiles(p5=empty, p50=empty, p95=empty),
-            compute_ms=1e3 * (time.perf_counter() - t0),
-        )
-        body = model.model_dump(mode="json")
-        body["time_s"] = np.arange(n_time) * p.task.sample_time
-        body["percentiles"] = {
-            key: {name: a[k] for name, a in arrays.items()} for k, key in enumerate(("p5", "p50", "p95"))
-        }
-        return render.json_body(body)
-    ok = [s for s in samples if s.status == "ok"]
-    names = list(ok[0].summary["metrics"]) if ok else []
+    bands, columns = c.bands, c.columns
+    c.bands = c.columns = None
+    if columns is not None:
+        yield _manoeuvre_answer(p, columns, base, c.t0)
+        return
+    assert bands is not None and isinstance(p.task, uncertainty.SimulationTask)
+    yield from _simulation_answer(p.task, bands, base, c.t0)
+
+
+def finish(p: uncertainty.Plan, c: Collected, engine: str) -> list[bytes]:
+    """:func:`answer_parts` rendered now (in the calling compute thread), for a response sent as it is."""
+    try:
+        return list(answer_parts(p, c, engine))
+    finally:
+        trim()
+
+
+def execute(
+    p: uncertainty.Plan, engine: Engine, budget: work.Budget, on_chunk: Callable[[int], None] | None = None
+) -> bytes:
+    """Every sample on ``engine``, reduced to the response: JSON bytes, each part written into one buffer
+    as it is rendered (the answer is never held twice)."""
+    buf = io.BytesIO()
+    try:
+        for part in answer_parts(p, collect(p, engine, budget, on_chunk), engine.name):
+            buf.write(part)
+        return buf.getvalue()
+    finally:
+        del buf
+        trim()
+
+
+def _simulation_answer(
+    task: uncertainty.SimulationTask, bands: uncertainty.Bands, base: dict[str, Any], t0: float
+) -> Iterator[bytes]:
+    n_time = bands.n_time
+    present = set(bands.names)
+    arrays: dict[str, np.ndarray] = {}
+    for api, (name, factor) in SERIES.items():
+        if name in present:  # float64 from the float32 samples, then float32 in the answer
+            arrays[api] = (bands.percentiles(name) * factor).astype(np.float32)
+    empty = Series(**{name: [] for name in arrays})
+    model = UncertaintyResponse(
+        **base,
+        redraws=bands.redraws,
+        kind="simulation",
+        diverged=bands.diverged,
+        time_s=[],
+        percentiles=Percentiles(p5=empty, p50=empty, p95=empty),
+        compute_ms=1e3 * (time.perf_counter() - t0),
+    )
+    del bands
+    head = model.model_dump(mode="json")
+    del head["time_s"], head["percentiles"]
+    yield orjson.dumps(head)[:-1] + b',"time_s":'
+    yield from _array_parts(np.arange(n_time) * task.sample_time)
+    yield b',"percentiles":{'
+    for k, key in enumerate(("p5", "p50", "p95")):
+        yield (b"," if k else b"") + orjson.dumps(key) + b":{"
+        for j, (name, a) in enumerate(arrays.items()):
+            yield (b"," if j else b"") + orjson.dumps(name) + b":"
+            yield from _array_parts(a[k])
+        yield b"}"
+    yield b"}}"
+
+
+def _array_parts(values: np.ndarray) -> Iterator[bytes]:
+    """A 1-D array as JSON in blocks of :data:`render.BLOCK` values; float32 values in float32's shortest
+    representation (that reads back to the same float32), float64 in float64's."""
+    flat = np.ascontiguousarray(values)
+    if flat.size == 0:
+        yield b"[]"
+        return
+    yield b"["
+    for i in range(0, flat.size, render.BLOCK):
+        yield (b"," if i else b"") + orjson.dumps(flat[i : i + render.BLOCK], option=NUMPY)[1:-1]
+    yield b"]"
+
+
+def _manoeuvre_answer(p: uncertainty.Plan, cols: MetricColumns, base: dict[str, Any], t0: float) -> bytes:
+    ok = cols.ok
     metrics = {
-        n: MetricStats.model_validate(uncertainty.stats([s.summary["metrics"][n] for s in ok])) for n in names
+        n: MetricStats.model_validate(uncertainty.stats(cols.values[m, ok].tolist()))
+        for m, n in enumerate(cols.names)
     }
     metrics = {n: m for n, m in metrics.items() if m.n > 0}
     criteria = []
     nominal = _nominal_criteria(p)
-    for k, c in enumerate(ok[0].summary["criteria"] if ok else []):
-        verdicts = [s.summary["criteria"][k]["passed"] for s in ok]
-        decided = [v for v in verdicts if v is not None]
+    for k, c in enumerate(cols.criteria):
+        verdicts = cols.verdicts[k, ok]
+        decided = verdicts[verdicts >= 0]
         criteria.append(
             CriterionProbability(
                 name=c["name"],
-                side=ok[0].summary["side"],
+                side=cols.side,
                 limit=c["limit"],
                 unit=c["unit"],
-                pass_probability=(sum(decided) / len(decided)) if decided else None,
-                n=len(decided),
+                pass_probability=(int(decided.sum()) / decided.size) if decided.size else None,
+                n=int(decided.size),
                 nominal_passed=nominal[k] if k < len(nominal) else None,
-                value=MetricStats.model_validate(
-                    uncertainty.stats([s.summary["criteria"][k]["value"] for s in ok])
-                ),
+                value=MetricStats.model_validate(uncertainty.stats(cols.criterion_values[k, ok].tolist())),
             )
         )
     model = UncertaintyResponse(
         **base,
+        redraws=cols.redraws,
         kind="manoeuvre",
-        diverged=len(samples) - len(ok),
+        diverged=p.samples - int(ok.sum()),
         metrics=metrics,
         pass_probability={c.name: c.pass_probability for c in criteria},
         criteria=criteria,
         compute_ms=1e3 * (time.perf_counter() - t0),
     )
     return model.model_dump_json().encode()
+
+
+MMAP_THRESHOLD = 1 << 20  # bytes: glibc serves larger blocks by mmap, given back at once when freed
+_M_MMAP_THRESHOLD = -3  # mallopt's parameter (malloc.h)
+
+
+def tune_malloc() -> None:
+    """Blocks of :data:`MMAP_THRESHOLD` or more from mmap (glibc), for good. glibc's own threshold follows
+    the largest block freed so far (up to 32 MB): after one long study, a later study's arrays of a few MB
+    came from the threads' arenas, where the small objects living beside them kept ~70 MB of freed pages
+    that ``malloc_trim`` cannot give back (measured: docs/uncertainty.md). A fixed threshold turns the
+    adjustment off. A no-op where glibc is not the allocator."""
+    if _LIBC is not None:
+        _LIBC.mallopt(_M_MMAP_THRESHOLD, MMAP_THRESHOLD)
+
+
+def trim() -> None:
+    """Give the freed heap back to the system (glibc's ``malloc_trim``): a study's chunks are freed in the
+    threads that made them, and glibc keeps each arena's free pages otherwise. A no-op elsewhere."""
+    if _LIBC is not None:
+        _LIBC.malloc_trim(0)
+
+
+def _libc() -> Any:
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+        libc.malloc_trim.argtypes = [ctypes.c_size_t]
+        libc.mallopt.argtypes = [ctypes.c_int, ctypes.c_int]
+        return libc
+    except (OSError, AttributeError):
+        return None
+
+
+_LIBC = _libc()
 
 
 def _nominal_criteria(p: uncertainty.Plan) -> list[bool | None]:
@@ -243,7 +439,8 @@ def _nominal_criteria(p: uncertainty.Plan) -> list[bool | None]:
 
 
 def runner(engine: Engine) -> Any:
-    """The job worker's function: a stored request -> the answer, on ``engine``."""
+    """The job worker's function: a stored request -> the answer, on ``engine`` (in the job's own thread:
+    jobs never hold a compute slot)."""
 
     def run(request_json: str, budget: work.Budget, progress: Any) -> bytes:
         return execute(plan(UncertaintyRequest.model_validate_json(request_json)), engine, budget, progress)

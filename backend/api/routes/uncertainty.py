@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import AsyncIterator
 from typing import Annotated
 
 import orjson
 from fastapi import APIRouter, Depends, Path, Request
-from fastapi.responses import JSONResponse, Response
+from fastapi.responses import JSONResponse, Response, StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
 from backend.api import errors, jobs
@@ -86,7 +87,7 @@ def job_view(reg: jobs.UncertaintyJobs, record: JobRecord | None, job_id: str) -
 async def create_uncertainty(request: Request, reg: JobsDep, eng: EngineDep, gate: GateDep) -> Response:
     raw = await request.body()
 
-    def compute(budget: work.Budget) -> bytes | tuple[str, int]:
+    def compute(budget: work.Budget) -> list[bytes] | tuple[str, int]:
         body = parse(UncertaintyRequest, raw)
         p = convert.plan(body)
         small = convert.small(p)
@@ -104,8 +105,8 @@ async def create_uncertainty(request: Request, reg: JobsDep, eng: EngineDep, gat
         return run_plan(p, eng, budget)
 
     outcome = await gate.run(request, compute)
-    if isinstance(outcome, bytes):
-        return Response(outcome, media_type="application/json")
+    if isinstance(outcome, list):
+        return answer(outcome)
     stored, samples = outcome
     try:
         record = await run_in_threadpool(reg.submit, stored, samples)
@@ -119,9 +120,31 @@ async def create_uncertainty(request: Request, reg: JobsDep, eng: EngineDep, gat
     )
 
 
-def run_plan(p: uncertainty.Plan, eng: Engine, budget: work.Budget, on_chunk: object = None) -> bytes:
+STREAM_ABOVE = 1 << 20  # bytes: a larger answer is sent part by part, each part freed once sent
+
+
+def answer(parts: list[bytes]) -> Response:
+    """The answer's parts as one response: a large one streamed (the event loop sends a part when the
+    socket has room, so the answer is never in memory twice), a small one at once."""
+    size = sum(len(b) for b in parts)
+    if size <= STREAM_ABOVE:
+        return Response(b"".join(parts), media_type="application/json")
+    parts.reverse()
+
+    async def body() -> AsyncIterator[bytes]:
+        try:
+            while parts:
+                yield parts.pop()
+        finally:
+            convert.trim()  # the parts were freed here, in the event loop's thread (its arena)
+
+    return StreamingResponse(body(), media_type="application/json", headers={"Content-Length": str(size)})
+
+
+def run_plan(p: uncertainty.Plan, eng: Engine, budget: work.Budget) -> list[bytes]:
+    """A study answered at once on ``eng``, in this thread: the answer's JSON in parts."""
     try:
-        return convert.execute(p, eng, budget, on_chunk)
+        return convert.finish(p, convert.collect(p, eng, budget), eng.name)
     except errors.ApiError:
         raise
     except Exception as err:
