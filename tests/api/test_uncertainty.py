@@ -6,9 +6,12 @@ from __future__ import annotations
 
 import math
 import os
+import selectors
+import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -18,6 +21,7 @@ import httpx
 import numpy as np
 import pytest
 
+from backend.api import engines
 from backend.api.convert import uncertainty as convert
 from backend.ships import uncertainty
 from backend.ships.vessels import get_vessel
@@ -275,6 +279,53 @@ def test_the_same_seed_gives_identical_numbers_on_a_two_worker_dask_cluster(
     assert len(local["long"]["time_s"]) == 66_666 and local["long"]["diverged"] == 0
 
 
+class SilentListener:
+    """A Dask scheduler that has hung: a TCP listener on loopback that accepts every connection, reads and
+    drops what it is sent, and never answers. ``spoken`` counts the connections that sent something (a
+    Dask client's handshake)."""
+
+    def __init__(self) -> None:
+        self._server = socket.create_server(("127.0.0.1", 0), backlog=64)
+        self.address = f"tcp://127.0.0.1:{self._server.getsockname()[1]}"
+        self.spoken = 0
+        self._stop, self._wake = socket.socketpair()
+        self._selector = selectors.DefaultSelector()
+        self._selector.register(self._server, selectors.EVENT_READ)
+        self._selector.register(self._stop, selectors.EVENT_READ)
+        self._thread = threading.Thread(target=self._serve, daemon=True)
+        self._thread.start()
+
+    def _serve(self) -> None:
+        heard: set[socket.socket] = set()
+        while True:
+            for key, _ in self._selector.select():
+                sock = key.fileobj
+                assert isinstance(sock, socket.socket)
+                if sock is self._stop:
+                    for k in list(self._selector.get_map().values()):
+                        k.fileobj.close()  # type: ignore[union-attr]
+                    return
+                if sock is self._server:
+                    conn, _ = sock.accept()
+                    self._selector.register(conn, selectors.EVENT_READ)
+                elif sock.recv(65536):
+                    if sock not in heard:
+                        heard.add(sock)
+                        self.spoken += 1
+                else:  # the peer closed it
+                    self._selector.unregister(sock)
+                    heard.discard(sock)
+                    sock.close()
+
+    def __enter__(self) -> SilentListener:
+        return self
+
+    def __exit__(self, *_: object) -> None:
+        self._wake.send(b"x")
+        self._thread.join(timeout=30)
+        self._wake.close()
+
+
 def wait_for(what: str, condition: Any) -> Any:
     """Poll ``condition`` until it gives a true value; the safety net is for a machine that has stalled."""
     deadline = time.monotonic() + HANG_GUARD_S
@@ -293,10 +344,66 @@ def ended_job(api: str, job_id: str) -> dict[str, Any]:
     return result
 
 
+def engine_refusal(resp: httpx.Response, address: str) -> str:
+    assert resp.status_code == 503 and errors_of(resp) == ["engine"], resp.text
+    assert resp.headers["retry-after"] == "5"
+    detail: str = resp.json()["detail"]
+    assert detail.startswith(f"the Dask scheduler at {address} is unavailable: "), detail
+    return detail
+
+
+STEP = {"vessel": "naval_vessel", "rudder": {"kind": "step", "angle_deg": 10}}
+DEADLINE_S = 5
+
+
+def test_a_silent_dask_scheduler_is_a_503_by_the_deadline_and_holds_no_compute_slot() -> None:
+    """Two studies wait for a scheduler that never answers: both compute slots stay free meanwhile (a plain
+    run answers 200), both end 503 naming the engine at the request's deadline, and a job fails with the
+    engine's reason."""
+    env = {"RUDDERLAB_REQUEST_DEADLINE_S": str(DEADLINE_S), "RUDDERLAB_COMPUTE_SLOTS": "2"}
+    with (
+        SilentListener() as silent,
+        backend_server(RUDDERLAB_DASK_SCHEDULER=silent.address, **env) as (base, _),
+    ):
+        api = f"{base}/api/v1"
+        answers: dict[int, httpx.Response] = {}
+
+        def study(k: int) -> None:
+            answers[k] = httpx.post(f"{api}/uncertainty", json=SIM, timeout=HANG_GUARD_S)
+
+        threads = [threading.Thread(target=study, args=(k,)) for k in range(2)]
+        for t in threads:
+            t.start()
+        wait_for("both studies wait for the scheduler's answer", lambda: silent.spoken >= 2)
+        compute = httpx.get(f"{api}/health", timeout=60).json()["compute"]
+        run = httpx.post(f"{api}/simulations", json=STEP, timeout=60)
+        waiting = [t.is_alive() for t in threads]  # the studies have not been answered yet
+        for t in threads:
+            t.join()
+        assert run.status_code == 200 and len(run.json()["series"]["heel_deg"]) == 1501
+        assert compute["running"] == 0 and compute["waiting"] == 0, compute
+        assert waiting == [True, True]
+        for resp in answers.values():
+            detail = engine_refusal(resp, silent.address)
+            assert "did not answer the connection within" in detail, detail
+            assert detail.endswith(" s (the deadline passed)"), detail
+        job = httpx.post(f"{api}/uncertainty", json={**SIM, "mode": "job"}, timeout=60)
+        assert job.status_code == 202
+        failed = ended_job(api, job.json()["job_id"])
+        assert failed["status"] == "failed" and failed["result"] is None, failed
+        assert failed["message"] == (
+            f"the Dask scheduler at {silent.address} is unavailable: it did not answer the connection within "
+            f"{engines.DASK_CONNECT_TIMEOUT_S:g} s"
+        )
+
+
 def test_a_dask_scheduler_that_is_down_is_a_503_and_the_rest_answers() -> None:
-    with backend_server(RUDDERLAB_DASK_SCHEDULER=f"tcp://127.0.0.1:{free_port()}") as (base, _):
-        resp = httpx.post(f"{base}/api/v1/uncertainty", json=SIM, timeout=120)
-        assert resp.status_code == 503 and errors_of(resp) == ["engine"], resp.text
-        assert "unavailable" in resp.json()["detail"]
-        step = {"vessel": "naval_vessel", "rudder": {"kind": "step", "angle_deg": 10}}
-        assert httpx.post(f"{base}/api/v1/simulations", json=step, timeout=60).status_code == 200
+    address = f"tcp://127.0.0.1:{free_port()}"  # nothing listens: the connection is refused
+    with backend_server(RUDDERLAB_DASK_SCHEDULER=address) as (base, _):
+        api = f"{base}/api/v1"
+        detail = engine_refusal(httpx.post(f"{api}/uncertainty", json=SIM, timeout=HANG_GUARD_S), address)
+        assert "refused" in detail.lower() or "connect call failed" in detail.lower(), detail
+        assert httpx.post(f"{api}/simulations", json=STEP, timeout=60).status_code == 200
+        job = httpx.post(f"{api}/uncertainty", json={**SIM, "mode": "job"}, timeout=60)
+        failed = ended_job(api, job.json()["job_id"])
+        assert failed["status"] == "failed" and failed["message"] == detail, failed

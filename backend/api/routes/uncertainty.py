@@ -10,7 +10,7 @@ from fastapi import APIRouter, Depends, Path, Request
 from fastapi.responses import JSONResponse, Response, StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
-from backend.api import errors, jobs
+from backend.api import engines, errors, jobs
 from backend.api.convert import uncertainty as convert
 from backend.api.engines import Engine
 from backend.api.routes.deps import ERRORS, GateDep, body_doc, parse
@@ -87,7 +87,7 @@ def job_view(reg: jobs.UncertaintyJobs, record: JobRecord | None, job_id: str) -
 async def create_uncertainty(request: Request, reg: JobsDep, eng: EngineDep, gate: GateDep) -> Response:
     raw = await request.body()
 
-    def compute(budget: work.Budget) -> list[bytes] | tuple[str, int]:
+    def compute(budget: work.Budget) -> list[bytes] | tuple[str, int] | convert.Planned:
         body = parse(UncertaintyRequest, raw)
         p = convert.plan(body)
         small = convert.small(p)
@@ -102,9 +102,17 @@ async def create_uncertainty(request: Request, reg: JobsDep, eng: EngineDep, gat
                 f"{convert.SYNC_MAX_MANOEUVRES} manoeuvres); "
                 "use mode auto or job",
             )
+        if eng.remote:  # planned in the slot; the cluster is waited for outside it
+            return convert.Planned(p, budget)
         return run_plan(p, eng, budget)
 
     outcome = await gate.run(request, compute)
+    if isinstance(outcome, convert.Planned):
+        planned = outcome
+        collected = await engines.REMOTE.run(
+            request, planned.budget, lambda: convert.collect(planned.plan, eng, planned.budget)
+        )
+        outcome = await gate.run(request, lambda _: convert.finish(planned.plan, collected, eng.name))
     if isinstance(outcome, list):
         return answer(outcome)
     stored, samples = outcome
@@ -143,18 +151,7 @@ def answer(parts: list[bytes]) -> Response:
 
 def run_plan(p: uncertainty.Plan, eng: Engine, budget: work.Budget) -> list[bytes]:
     """A study answered at once on ``eng``, in this thread: the answer's JSON in parts."""
-    try:
-        return convert.finish(p, convert.collect(p, eng, budget), eng.name)
-    except errors.ApiError:
-        raise
-    except Exception as err:
-        from backend.api.engines import EngineUnavailableError
-
-        if isinstance(err, EngineUnavailableError):
-            raise errors.ApiError(
-                503, str(err), [{"field": "engine", "message": str(err)}], {"Retry-After": "5"}
-            ) from None
-        raise
+    return convert.finish(p, convert.collect(p, eng, budget), eng.name)
 
 
 @router.get(
