@@ -59,16 +59,20 @@ def cluster(workers: int, tmp: str) -> tuple[str, list[subprocess.Popen[bytes]]]
     port = free_port()
     address = f"tcp://127.0.0.1:{port}"
     dn = subprocess.DEVNULL
+    # the workers import this checkout's physics (not an installed copy elsewhere, a worktree's shared venv)
+    root = str(Path(__file__).resolve().parents[1])
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p))
     procs = [
         subprocess.Popen(
             [dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
             stdout=dn,
             stderr=dn,
+            env=env,
         )
     ]
     for _ in range(workers):
         cmd = [dask, "worker", address, "--nthreads", "1", "--host", "127.0.0.1", "--no-dashboard"]
-        procs.append(subprocess.Popen([*cmd, "--local-directory", tmp], stdout=dn, stderr=dn))
+        procs.append(subprocess.Popen([*cmd, "--local-directory", tmp], stdout=dn, stderr=dn, env=env))
     deadline = time.monotonic() + 120
     while True:
         try:

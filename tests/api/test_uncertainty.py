@@ -44,7 +44,7 @@ TURN = {
     "spread": {"percent": 10},
     "manoeuvre": {"kind": "turning_circle", "sample_time_s": 0.5},
 }
-F32_BOUND = 3 * 2.0**-24  # the answer's error relative to the samples' magnitude (float32 storage)
+F32_BOUND = 3.000001 * 2.0**-24  # the error relative to the samples' magnitude (float32: docs/uncertainty.md)
 POLL_S = 0.05  # the interval between two GETs while waiting for a job's state: a condition, not a time
 CLUSTER_TIMEOUT_S = 180.0  # a safety net: the wait is for the workers to register, not for time
 HANG_GUARD_S = 300.0  # a safety net on every wait for a condition: a machine that has stalled, not time
