@@ -39,11 +39,15 @@ def request(samples: int) -> UncertaintyRequest:
 
 def timed(engine: engines.LocalEngine | engines.DaskEngine, samples: int, repeat: int) -> list[float]:
     p = plan(request(samples))
-    engine.run(plan(request(2 * 50)), summarise_manoeuvre, work.Budget())  # warm: kernels loaded everywhere
+
+    def drop(_: object) -> None:  # the chunks' summaries: the time is the engine's
+        pass
+
+    engine.run(plan(request(2 * 50)), summarise_manoeuvre, work.Budget(), drop)  # warm: kernels everywhere
     out = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        engine.run(p, summarise_manoeuvre, work.Budget())
+        engine.run(p, summarise_manoeuvre, work.Budget(), drop)
         out.append(time.perf_counter() - t0)
     return out
 
@@ -55,16 +59,20 @@ def cluster(workers: int, tmp: str) -> tuple[str, list[subprocess.Popen[bytes]]]
     port = free_port()
     address = f"tcp://127.0.0.1:{port}"
     dn = subprocess.DEVNULL
+    # the workers import this checkout's physics (not an installed copy elsewhere, a worktree's shared venv)
+    root = str(Path(__file__).resolve().parents[1])
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p))
     procs = [
         subprocess.Popen(
             [dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
             stdout=dn,
             stderr=dn,
+            env=env,
         )
     ]
     for _ in range(workers):
         cmd = [dask, "worker", address, "--nthreads", "1", "--host", "127.0.0.1", "--no-dashboard"]
-        procs.append(subprocess.Popen([*cmd, "--local-directory", tmp], stdout=dn, stderr=dn))
+        procs.append(subprocess.Popen([*cmd, "--local-directory", tmp], stdout=dn, stderr=dn, env=env))
     deadline = time.monotonic() + 120
     while True:
         try:

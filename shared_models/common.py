@@ -68,6 +68,10 @@ class Limits(Schema):
     request_deadline_s: float = Field(
         description="A computation still running after this is stopped (503).", json_schema_extra=unit("s")
     )
+    uncertainty_max_memory_mb: int = Field(
+        description="The most an uncertainty study adds to the server process's memory over its idle level.",
+        json_schema_extra=unit("MB"),
+    )
 
 
 class ComputeState(Schema):

@@ -225,20 +225,21 @@ class JobRepository:
         return _record(row._asdict(), tuple(JobRow(int(s), bytes(p)) for s, p in rows))
 
     def list(self, kind: str | None = None, limit: int = 50, offset: int = 0) -> tuple[list[JobRecord], int]:
-        """A page of jobs (without rows), newest first, and the total count."""
+        """A page of jobs (without rows, and without their results: ``result`` is None), newest first, and
+        the total count."""
         if limit < 0 or offset < 0:
             raise ValueError(f"limit and offset must be >= 0, got limit={limit}, offset={offset}")
         where = [] if kind is None else [jobs.c.kind == kind]
         with read(self.engine) as conn:
             total = conn.execute(sa.select(sa.func.count()).select_from(jobs).where(*where)).scalar_one()
             rows = conn.execute(
-                sa.select(jobs)
+                sa.select(*_LISTED)  # never the results: a listing would load every stored answer
                 .where(*where)
                 .order_by(jobs.c.created_at.desc(), jobs.c.id)
                 .limit(limit)
                 .offset(offset)
             ).all()
-        return [_record(r._asdict()) for r in rows], int(total)
+        return [_record({**r._asdict(), "result": None}) for r in rows], int(total)
 
     def request_cancel(self, job_id: str) -> JobRecord | None:
         """Ask a job to stop: the flag for its worker, and a queued job ends ``cancelled`` at once. An ended
@@ -297,6 +298,9 @@ class JobRepository:
             if done:
                 marked.append(job_id)
         return tuple(marked)
+
+
+_LISTED = [c for c in jobs.c if c.name != "result"]
 
 
 def _update_live(conn: Connection, job_id: str, values: dict[str, object]) -> None:

@@ -6,9 +6,12 @@ from __future__ import annotations
 
 import math
 import os
+import selectors
+import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -18,8 +21,11 @@ import httpx
 import numpy as np
 import pytest
 
+from backend.api import engines
+from backend.api.convert import uncertainty as convert
 from backend.ships import uncertainty
 from backend.ships.vessels import get_vessel
+from shared_models.uncertainty import UncertaintyRequest
 from tests.conftest import backend_server, free_port
 
 SIM = {
@@ -30,6 +36,7 @@ SIM = {
     "spread": {"distribution": "normal", "percent": 10},
     "simulation": {"rudder": {"kind": "step", "angle_deg": 10}, "duration_s": 60},
 }
+LONG = {**SIM, "samples": 7, "simulation": {**SIM["simulation"], "duration_s": 6666.5}}
 TURN = {
     "vessel": "container_rpmm",
     "samples": 60,
@@ -37,8 +44,11 @@ TURN = {
     "spread": {"percent": 10},
     "manoeuvre": {"kind": "turning_circle", "sample_time_s": 0.5},
 }
+F32_BOUND = 3.000001 * 2.0**-24  # the error relative to the samples' magnitude (float32: docs/uncertainty.md)
 POLL_S = 0.05  # the interval between two GETs while waiting for a job's state: a condition, not a time
 CLUSTER_TIMEOUT_S = 180.0  # a safety net: the wait is for the workers to register, not for time
+HANG_GUARD_S = 300.0  # a safety net on every wait for a condition: a machine that has stalled, not time
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def post(client: httpx.Client, body: dict[str, Any]) -> httpx.Response:
@@ -68,8 +78,13 @@ def test_simulation_bands_equal_the_percentiles_of_single_runs(client: httpx.Cli
     for name in ("yaw_rate_deg_s", "heel_deg", "heading_deg"):
         stack = np.array([r[name] for r in runs])
         expected = np.percentile(stack, [5, 50, 95], axis=0)
+        # the samples are kept in float32 and the answer is float32 (docs/uncertainty.md): at most three
+        # float32 roundings (a sample, the percentile, its decimal text) of the largest sample at that time
+        bound = F32_BOUND * np.max(np.abs(stack), axis=0)
         for k, key in enumerate(("p5", "p50", "p95")):
-            np.testing.assert_allclose(body["percentiles"][key][name], expected[k], rtol=0, atol=1e-12)
+            error = np.abs(np.array(body["percentiles"][key][name]) - expected[k])
+            assert np.all(error <= bound), (name, key, np.max(error / np.maximum(bound, 1e-300)))
+            assert np.max(error) < 1e-6 * np.max(np.abs(stack))
     p5, p95 = (
         np.array(body["percentiles"]["p5"]["heel_deg"]),
         np.array(body["percentiles"]["p95"]["heel_deg"]),
@@ -184,7 +199,13 @@ def dask_cluster() -> Iterator[str]:
     procs = []
     with tempfile.TemporaryDirectory() as tmp:
         log = Path(tmp)
-        common = {"stdout": subprocess.DEVNULL, "env": dict(os.environ, PYTHONUNBUFFERED="1")}
+        # the workers import this checkout's physics, as the server under test does (an installed copy of the
+        # project elsewhere, a worktree's shared environment, must not answer instead)
+        path = os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p)
+        common = {
+            "stdout": subprocess.DEVNULL,
+            "env": dict(os.environ, PYTHONUNBUFFERED="1", PYTHONPATH=path),
+        }
         procs.append(
             subprocess.Popen(
                 [dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
@@ -238,22 +259,152 @@ def dask_cluster() -> Iterator[str]:
 def test_the_same_seed_gives_identical_numbers_on_a_two_worker_dask_cluster(
     client: httpx.Client, dask_cluster: str
 ) -> None:
-    local = {"sim": post(client, SIM).json(), "turn": post(client, TURN).json()}
+    # LONG: chunks of 3 samples (runs of 66 666 output samples: 200 000 a chunk), in any order on two workers
+    chunks = convert.plan(UncertaintyRequest.model_validate(LONG)).chunks
+    assert chunks == [range(0, 3), range(3, 6), range(6, 7)]
+    studies = {"sim": SIM, "turn": TURN, "long": LONG}
+    local = {key: post(client, body).json() for key, body in studies.items()}
     with (
         backend_server(RUDDERLAB_DASK_SCHEDULER=dask_cluster) as (base, _),
         httpx.Client(base_url=f"{base}/api/v1", timeout=300) as c,
     ):
-        remote = {"sim": post(c, SIM).json(), "turn": post(c, TURN).json()}
-    for key in local:
+        remote = {key: post(c, body).json() for key, body in studies.items()}
+        job = post(c, {**TURN, "mode": "job"})
+        assert job.status_code == 202
+        remote["job"] = ended_job(f"{base}/api/v1", job.json()["job_id"])["result"]
+    local["job"] = local["turn"]
+    for key in remote:
         assert remote[key]["engine"] == "dask" and remote[key]["workers"] == 2
         same = {k: v for k, v in remote[key].items() if k not in ("engine", "workers", "compute_ms")}
         assert same == {k: v for k, v in local[key].items() if k not in ("engine", "workers", "compute_ms")}
+    assert len(local["long"]["time_s"]) == 66_666 and local["long"]["diverged"] == 0
+
+
+class SilentListener:
+    """A Dask scheduler that has hung: a TCP listener on loopback that accepts every connection, reads and
+    drops what it is sent, and never answers. ``spoken`` counts the connections that sent something (a
+    Dask client's handshake)."""
+
+    def __init__(self) -> None:
+        self._server = socket.create_server(("127.0.0.1", 0), backlog=64)
+        self.address = f"tcp://127.0.0.1:{self._server.getsockname()[1]}"
+        self.spoken = 0
+        self._stop, self._wake = socket.socketpair()
+        self._selector = selectors.DefaultSelector()
+        self._selector.register(self._server, selectors.EVENT_READ)
+        self._selector.register(self._stop, selectors.EVENT_READ)
+        self._thread = threading.Thread(target=self._serve, daemon=True)
+        self._thread.start()
+
+    def _serve(self) -> None:
+        heard: set[socket.socket] = set()
+        while True:
+            for key, _ in self._selector.select():
+                sock = key.fileobj
+                assert isinstance(sock, socket.socket)
+                if sock is self._stop:
+                    for k in list(self._selector.get_map().values()):
+                        k.fileobj.close()  # type: ignore[union-attr]
+                    return
+                if sock is self._server:
+                    conn, _ = sock.accept()
+                    self._selector.register(conn, selectors.EVENT_READ)
+                elif sock.recv(65536):
+                    if sock not in heard:
+                        heard.add(sock)
+                        self.spoken += 1
+                else:  # the peer closed it
+                    self._selector.unregister(sock)
+                    heard.discard(sock)
+                    sock.close()
+
+    def __enter__(self) -> SilentListener:
+        return self
+
+    def __exit__(self, *_: object) -> None:
+        self._wake.send(b"x")
+        self._thread.join(timeout=30)
+        self._wake.close()
+
+
+def wait_for(what: str, condition: Any) -> Any:
+    """Poll ``condition`` until it gives a true value; the safety net is for a machine that has stalled."""
+    deadline = time.monotonic() + HANG_GUARD_S
+    while not (value := condition()):
+        assert time.monotonic() < deadline, f"never: {what}"
+        time.sleep(POLL_S)
+    return value
+
+
+def ended_job(api: str, job_id: str) -> dict[str, Any]:
+    def ended() -> dict[str, Any] | None:
+        job: dict[str, Any] = httpx.get(f"{api}/uncertainty/{job_id}", timeout=60).json()
+        return job if job["status"] not in ("queued", "running") else None
+
+    result: dict[str, Any] = wait_for(f"job {job_id} ends", ended)
+    return result
+
+
+def engine_refusal(resp: httpx.Response, address: str) -> str:
+    assert resp.status_code == 503 and errors_of(resp) == ["engine"], resp.text
+    assert resp.headers["retry-after"] == "5"
+    detail: str = resp.json()["detail"]
+    assert detail.startswith(f"the Dask scheduler at {address} is unavailable: "), detail
+    return detail
+
+
+STEP = {"vessel": "naval_vessel", "rudder": {"kind": "step", "angle_deg": 10}}
+DEADLINE_S = 5
+
+
+def test_a_silent_dask_scheduler_is_a_503_by_the_deadline_and_holds_no_compute_slot() -> None:
+    """Two studies wait for a scheduler that never answers: both compute slots stay free meanwhile (a plain
+    run answers 200), both end 503 naming the engine at the request's deadline, and a job fails with the
+    engine's reason."""
+    env = {"RUDDERLAB_REQUEST_DEADLINE_S": str(DEADLINE_S), "RUDDERLAB_COMPUTE_SLOTS": "2"}
+    with (
+        SilentListener() as silent,
+        backend_server(RUDDERLAB_DASK_SCHEDULER=silent.address, **env) as (base, _),
+    ):
+        api = f"{base}/api/v1"
+        answers: dict[int, httpx.Response] = {}
+
+        def study(k: int) -> None:
+            answers[k] = httpx.post(f"{api}/uncertainty", json=SIM, timeout=HANG_GUARD_S)
+
+        threads = [threading.Thread(target=study, args=(k,)) for k in range(2)]
+        for t in threads:
+            t.start()
+        wait_for("both studies wait for the scheduler's answer", lambda: silent.spoken >= 2)
+        compute = httpx.get(f"{api}/health", timeout=60).json()["compute"]
+        run = httpx.post(f"{api}/simulations", json=STEP, timeout=60)
+        waiting = [t.is_alive() for t in threads]  # the studies have not been answered yet
+        for t in threads:
+            t.join()
+        assert run.status_code == 200 and len(run.json()["series"]["heel_deg"]) == 1501
+        assert compute["running"] == 0 and compute["waiting"] == 0, compute
+        assert waiting == [True, True]
+        for resp in answers.values():
+            detail = engine_refusal(resp, silent.address)
+            assert "did not answer the connection within" in detail, detail
+            assert detail.endswith(" s (the deadline passed)"), detail
+        job = httpx.post(f"{api}/uncertainty", json={**SIM, "mode": "job"}, timeout=60)
+        assert job.status_code == 202
+        failed = ended_job(api, job.json()["job_id"])
+        assert failed["status"] == "failed" and failed["result"] is None, failed
+        assert failed["message"] == (
+            f"the Dask scheduler at {silent.address} is unavailable: it did not answer the connection within "
+            f"{engines.DASK_CONNECT_TIMEOUT_S:g} s"
+        )
 
 
 def test_a_dask_scheduler_that_is_down_is_a_503_and_the_rest_answers() -> None:
-    with backend_server(RUDDERLAB_DASK_SCHEDULER=f"tcp://127.0.0.1:{free_port()}") as (base, _):
-        resp = httpx.post(f"{base}/api/v1/uncertainty", json=SIM, timeout=120)
-        assert resp.status_code == 503 and errors_of(resp) == ["engine"], resp.text
-        assert "unavailable" in resp.json()["detail"]
-        step = {"vessel": "naval_vessel", "rudder": {"kind": "step", "angle_deg": 10}}
-        assert httpx.post(f"{base}/api/v1/simulations", json=step, timeout=60).status_code == 200
+    address = f"tcp://127.0.0.1:{free_port()}"  # nothing listens: the connection is refused
+    with backend_server(RUDDERLAB_DASK_SCHEDULER=address) as (base, _):
+        api = f"{base}/api/v1"
+        detail = engine_refusal(httpx.post(f"{api}/uncertainty", json=SIM, timeout=HANG_GUARD_S), address)
+        assert "refused" in detail.lower() or "connect call failed" in detail.lower(), detail
+        assert httpx.post(f"{api}/simulations", json=STEP, timeout=60).status_code == 200
+        job = httpx.post(f"{api}/uncertainty", json={**SIM, "mode": "job"}, timeout=60)
+        failed = ended_job(api, job.json()["job_id"])
+        assert failed["status"] == "failed" and failed["message"] == detail, failed

@@ -6,6 +6,7 @@ from fastapi import APIRouter, Request
 from fastapi.responses import JSONResponse, Response
 
 from backend import __version__
+from backend.api.convert.uncertainty import MAX_STUDY_MEMORY_MB
 from backend.api.errors import MAX_BODY_BYTES
 from backend.api.routes.deps import GateDep
 from backend.ships.work import LIMITS
@@ -36,6 +37,7 @@ async def get_health(request: Request, gate: GateDep) -> Response:
         compute_slots=conf.slots,
         compute_queue=conf.queue,
         request_deadline_s=conf.deadline_s,
+        uncertainty_max_memory_mb=MAX_STUDY_MEMORY_MB,
     )
     state = ComputeState(
         running=gate.running, waiting=gate.waiting, cancelled=gate.cancelled, refused=gate.refused
