@@ -110,3 +110,20 @@ def new_database(request: pytest.FixtureRequest, backend: str, tmp_path: Path) -
     name = cluster.create_database()
     request.addfinalizer(lambda: cluster.drop_database(name))
     return cluster.url(name)
+
+
+@pytest.fixture
+def small_mount(tmp_path: Path) -> Iterator[Path]:
+    """A 48 MB tmpfs of the test's own, to fill or to remount read-only (root only: CI and the development
+    machines run as root; CI must have it)."""
+    mnt = tmp_path / "mnt"
+    mnt.mkdir()
+    res = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=48m", "tmpfs", str(mnt)], capture_output=True)
+    if res.returncode != 0:
+        if os.environ.get("CI", "").lower() == "true":
+            pytest.fail(f"CI must test read-only and full file systems: mount failed: {res.stderr!r}")
+        pytest.skip(f"cannot mount a tmpfs here: {res.stderr.decode(errors='replace')}")
+    try:
+        yield mnt
+    finally:
+        subprocess.run(["umount", "-l", str(mnt)], check=False)

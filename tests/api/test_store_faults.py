@@ -3,8 +3,6 @@ never a request held until the database comes back (docs/service.md, "Every peer
 
 from __future__ import annotations
 
-import contextlib
-import os
 import subprocess
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
@@ -50,28 +48,12 @@ def test_a_stalled_postgresql_is_503_at_the_deadline_and_the_rest_answers(own_cl
         assert c.get(f"/studies/{sid}").status_code == 200  # back without a restart
 
 
-@pytest.fixture
-def read_only_mount(tmp_path: Path) -> Iterator[Path]:
-    mnt = tmp_path / "mnt"
-    mnt.mkdir()
-    res = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=48m", "tmpfs", str(mnt)], capture_output=True)
-    if res.returncode != 0:
-        if os.environ.get("CI", "").lower() == "true":
-            pytest.fail(f"CI must test a read-only store: mount failed: {res.stderr!r}")
-        pytest.skip(f"cannot mount a tmpfs here: {res.stderr.decode(errors='replace')}")
-    try:
-        yield mnt
-    finally:
-        with contextlib.suppress(OSError):
-            subprocess.run(["umount", "-l", str(mnt)], check=False)
-
-
-def test_a_read_only_store_is_read_and_says_so(read_only_mount: Path) -> None:
-    env = {"RUDDERLAB_DATABASE_URL": f"sqlite:///{read_only_mount / 'rudderlab.sqlite3'}"}
+def test_a_read_only_store_is_read_and_says_so(small_mount: Path) -> None:
+    env = {"RUDDERLAB_DATABASE_URL": f"sqlite:///{small_mount / 'rudderlab.sqlite3'}"}
     body = {"title": "kept", "runs": [{"label": "a", "request": STEP}]}
     with backend_server(**env) as (url, _):
         created = httpx.post(f"{url}/api/v1/studies", json=body, timeout=60).json()
-    subprocess.run(["mount", "-o", "remount,ro", str(read_only_mount)], check=True)
+    subprocess.run(["mount", "-o", "remount,ro", str(small_mount)], check=True)
     with backend_server(**env) as (url, _), httpx.Client(base_url=f"{url}/api/v1", timeout=60) as c:
         store = c.get("/health").json()["store"]
         assert store["state"] == "read-only" and store["read_only"] is True

@@ -136,22 +136,6 @@ def test_postgresql_sessions_carry_the_server_side_timeouts(pg_cluster: pg.Clust
         store.close()
 
 
-@pytest.fixture
-def small_mount(tmp_path: Path) -> Iterator[Path]:
-    """A 48 MB tmpfs of its own (root only: CI and the development machines run as root)."""
-    mnt = tmp_path / "mnt"
-    mnt.mkdir()
-    res = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=48m", "tmpfs", str(mnt)], capture_output=True)
-    if res.returncode != 0:
-        if os.environ.get("CI", "").lower() == "true":
-            pytest.fail(f"CI must test a read-only and a full file system: mount failed: {res.stderr!r}")
-        pytest.skip(f"cannot mount a tmpfs here: {res.stderr.decode(errors='replace')}")
-    try:
-        yield mnt
-    finally:
-        subprocess.run(["umount", "-l", str(mnt)], check=False)
-
-
 def test_sqlite_on_a_read_only_mount_opens_read_only(small_mount: Path) -> None:
     path = small_mount / "rudderlab.sqlite3"
     with contextlib.closing(Store.open(f"sqlite:///{path}")) as rw:
