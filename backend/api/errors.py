@@ -205,19 +205,18 @@ def install(app: FastAPI) -> None:
         )
 
 
-def _reply(status: int, detail: str, message: str) -> tuple[Message, Message]:
+def reply(
+    status: int, detail: str, message: str, field: str = "body", close: bool = True
+) -> tuple[Message, Message]:
+    """An error answer as raw ASGI messages, for middleware that answers before the app (``close``: the
+    connection is closed after it, for a body left unread)."""
     import json
 
-    body = json.dumps(_body(detail, [{"field": "body", "message": message}])).encode()
-    start: Message = {
-        "type": "http.response.start",
-        "status": status,
-        "headers": [
-            (b"content-type", b"application/json"),
-            (b"content-length", str(len(body)).encode()),
-            (b"connection", b"close"),
-        ],
-    }
+    body = json.dumps(_body(detail, [{"field": field, "message": message}])).encode()
+    headers = [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode())]
+    if close:
+        headers.append((b"connection", b"close"))
+    start: Message = {"type": "http.response.start", "status": status, "headers": headers}
     return start, {"type": "http.response.body", "body": body}
 
 
@@ -247,7 +246,7 @@ class RequestGuard:
 
         for name, value in scope.get("headers", []):
             if name == b"content-length" and value.isdigit() and int(value) > self.limit:
-                for m in _reply(413, "request body too large: at most 2 MB (2097152 bytes)", "at most 2 MB"):
+                for m in reply(413, "request body too large: at most 2 MB (2097152 bytes)", "at most 2 MB"):
                     await send_with_id(m)
                 return
         chunks: list[bytes] = []
@@ -257,7 +256,7 @@ class RequestGuard:
             try:
                 message = await asyncio.wait_for(receive(), max(0.0, deadline - time.monotonic()))
             except TimeoutError:
-                for m in _reply(
+                for m in reply(
                     408, f"request body not received within {self.timeout_s:g} s", "sent too slowly"
                 ):
                     await send_with_id(m)
@@ -266,7 +265,7 @@ class RequestGuard:
                 return
             size += len(message.get("body", b""))
             if size > self.limit:
-                for m in _reply(413, "request body too large: at most 2 MB (2097152 bytes)", "at most 2 MB"):
+                for m in reply(413, "request body too large: at most 2 MB (2097152 bytes)", "at most 2 MB"):
                     await send_with_id(m)
                 return
             chunks.append(message.get("body", b""))

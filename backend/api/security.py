@@ -25,7 +25,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Annotated
 
-import orjson
 from fastapi import Depends, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
@@ -154,16 +153,7 @@ def authorize(conf: SecuritySettings, token: str | None, owner_digest: str | Non
 
 
 def _refuse(status: int, field: str, message: str) -> tuple[Message, Message]:
-    body = orjson.dumps({"detail": f"{field}: {message}", "errors": [{"field": field, "message": message}]})
-    start: Message = {
-        "type": "http.response.start",
-        "status": status,
-        "headers": [
-            (b"content-type", b"application/json"),
-            (b"content-length", str(len(body)).encode()),
-        ],
-    }
-    return start, {"type": "http.response.body", "body": body}
+    return errors.reply(status, f"{field}: {message}", message, field, close=False)
 
 
 class BrowserGuard:
