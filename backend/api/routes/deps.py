@@ -7,7 +7,7 @@ import re
 from collections.abc import Callable
 from typing import Annotated, Any, TypeVar
 
-from fastapi import Depends, Request
+from fastapi import APIRouter, Depends, Path, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel, TypeAdapter, ValidationError
@@ -152,3 +152,48 @@ TOKEN_ERRORS: dict[int | str, dict[str, Any]] = {
     401: {"model": ErrorBody, "description": "No `Authorization: Bearer <token>` header."},
     403: {"model": ErrorBody, "description": "A token that is neither its creator's nor the admin's."},
 }
+
+
+def job_routes(
+    router: APIRouter,
+    kind: str,
+    noun: str,
+    view: Callable[[Any, str], M],
+    model: type[M],
+    post: str,
+) -> None:
+    """GET and DELETE ``/{job_id}`` on ``router`` for the jobs of ``kind`` whose answer (``model``) is
+    ``view(job view, job id)``: the job's status and answer, and its cancel by the creator's or the
+    admin's token. ``noun`` names the kind in the summaries ("an uncertainty job"), ``post`` the
+    resource whose 202 answer gave the id. The routes keep the names ``get_<kind>_job`` and
+    ``cancel_<kind>_job`` (the OpenAPI operation ids)."""
+    jobs = Depends(jobs_of(kind))
+    job_id_doc = Path(description=f"Job id from the 202 answer of POST {post}.")
+
+    @router.get(
+        "/{job_id}",
+        summary=f"{noun} job: status, progress, the answer when done",
+        responses={404: {"model": ErrorBody}},
+        response_model=model,
+        name=f"get_{kind}_job",
+    )
+    def get_job(job_id: str = job_id_doc, reg: Jobs[Any, Any] = jobs) -> Any:
+        return view(reg.get(job_id), job_id)
+
+    @router.delete(
+        "/{job_id}",
+        summary=f"Cancel {noun[0].lower() + noun[1:]} job (its creator's token, or the admin's)",
+        description="Stops a queued or running job, whichever server process on the database runs it. "
+        "Needs `Authorization: Bearer <cancel_token>` (the 202 answer's) or the admin token: 401 without, "
+        "403 with another.",
+        responses={404: {"model": ErrorBody}, **TOKEN_ERRORS},
+        response_model=model,
+        name=f"cancel_{kind}_job",
+    )
+    def cancel_job(
+        token: BearerDep,
+        conf: SecurityDep,
+        job_id: str = job_id_doc,
+        reg: Jobs[Any, Any] = jobs,
+    ) -> Any:
+        return view(cancel(reg, job_id, token, conf), job_id)

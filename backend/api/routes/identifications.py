@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Depends, Path, Request
+from fastapi import APIRouter, Depends, Request
 from fastapi.responses import Response
 from starlette.concurrency import run_in_threadpool
 
@@ -14,10 +14,7 @@ from backend.api.convert import identifications as convert
 from backend.api.routes import deps
 from backend.api.routes.deps import (
     ERRORS,
-    TOKEN_ERRORS,
-    BearerDep,
     GateDep,
-    SecurityDep,
     SettingsDep,
     body_doc,
     parse,
@@ -49,7 +46,6 @@ EXAMPLE = {
 }
 
 JobsDep = Annotated[Jobs[int, JobView], Depends(deps.jobs_of(NAME))]
-JobId = Annotated[str, Path(description="Job id from the 202 answer of POST /identifications.")]
 
 
 def job_view(view: JobView | None, job_id: str) -> IdentificationJob:
@@ -123,24 +119,4 @@ async def create_identification(request: Request, reg: JobsDep, gate: GateDep, c
     return deps.accepted(request, view.record.id, job)
 
 
-@router.get(
-    "/{job_id}",
-    summary="An identification job: status, progress, the answer when done",
-    responses={404: {"model": ErrorBody}},
-)
-def get_identification_job(job_id: JobId, reg: JobsDep) -> IdentificationJob:
-    return job_view(reg.get(job_id), job_id)
-
-
-@router.delete(
-    "/{job_id}",
-    summary="Cancel an identification job (its creator's token, or the admin's)",
-    description="Stops a queued or running job, whichever server process on the database runs it. Needs "
-    "`Authorization: Bearer <cancel_token>` (the 202 answer's) or the admin token: 401 without, 403 with "
-    "another.",
-    responses={404: {"model": ErrorBody}, **TOKEN_ERRORS},
-)
-def cancel_identification_job(
-    job_id: JobId, reg: JobsDep, token: BearerDep, conf: SecurityDep
-) -> IdentificationJob:
-    return job_view(deps.cancel(reg, job_id, token, conf), job_id)
+deps.job_routes(router, NAME, "An identification", job_view, IdentificationJob, "/identifications")

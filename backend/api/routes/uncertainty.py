@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import AsyncIterator
 from typing import Annotated
 
-from fastapi import APIRouter, Depends, Path, Request
+from fastapi import APIRouter, Depends, Request
 from fastapi.responses import JSONResponse, Response, StreamingResponse
 
 from backend.api import errors
@@ -14,10 +14,7 @@ from backend.api.convert import uncertainty as convert
 from backend.api.routes import deps
 from backend.api.routes.deps import (
     ERRORS,
-    TOKEN_ERRORS,
-    BearerDep,
     GateDep,
-    SecurityDep,
     SettingsDep,
     body_doc,
     parse,
@@ -47,7 +44,6 @@ def engine(request: Request) -> Engine:
 
 JobsDep = Annotated[Jobs[int, JobView], Depends(deps.jobs_of(NAME))]
 EngineDep = Annotated[Engine, Depends(engine)]
-JobId = Annotated[str, Path(description="Job id from the 202 answer of POST /uncertainty.")]
 
 
 def job_view(view: JobView | None, job_id: str) -> UncertaintyJob:
@@ -151,24 +147,4 @@ def run_plan(p: uncertainty.Plan, eng: Engine, budget: work.Budget) -> list[byte
     return convert.finish(p, convert.collect(p, eng, budget), eng.name)
 
 
-@router.get(
-    "/{job_id}",
-    summary="An uncertainty job: status, progress, the answer when done",
-    responses={404: {"model": ErrorBody}},
-)
-def get_uncertainty_job(job_id: JobId, reg: JobsDep) -> UncertaintyJob:
-    return job_view(reg.get(job_id), job_id)
-
-
-@router.delete(
-    "/{job_id}",
-    summary="Cancel an uncertainty job (its creator's token, or the admin's)",
-    description="Stops a queued or running job, whichever server process on the database runs it. Needs "
-    "`Authorization: Bearer <cancel_token>` (the 202 answer's) or the admin token: 401 without, 403 with "
-    "another.",
-    responses={404: {"model": ErrorBody}, **TOKEN_ERRORS},
-)
-def cancel_uncertainty_job(
-    job_id: JobId, reg: JobsDep, token: BearerDep, conf: SecurityDep
-) -> UncertaintyJob:
-    return job_view(deps.cancel(reg, job_id, token, conf), job_id)
+deps.job_routes(router, NAME, "An uncertainty", job_view, UncertaintyJob, "/uncertainty")
