@@ -120,6 +120,11 @@ def main() -> None:
         action="store_true",
         help="drive the model by the rudder less its straight-running trim (default: as recorded)",
     )
+    parser.add_argument(
+        "--rudder-bias",
+        action="store_true",
+        help="estimate each fitted record's rudder neutral angle too (the request's rudder_bias)",
+    )
     parser.add_argument("--json", help="also write the results to this file")
     args = parser.parse_args()
     if not args.dir:
@@ -143,7 +148,7 @@ def main() -> None:
     held = [record(n, f"validation.{i}", keep | {"north_m", "east_m"}) for i, n in enumerate(HELD_OUT)]
     names = None if args.parameters == "auto" else args.parameters.split(",")
     t0 = time.perf_counter()
-    res = identify.identify(identify.plan(vessel, fit, held, names))
+    res = identify.identify(identify.plan(vessel, fit, held, names, rudder_bias=args.rudder_bias))
     elapsed = time.perf_counter() - t0
     out: dict[str, object] = {
         "time_s": round(elapsed, 1),
@@ -155,6 +160,14 @@ def main() -> None:
         },
         "warnings": list(res.warnings),
         "fit_rms": {f.label: {c: round(v, 4) for c, v in f.errors.rms.items()} for f in res.fit},
+        "rudder_bias_deg": {
+            f.label: [
+                round(math.degrees(f.rudder_bias), 3),
+                round(math.degrees(f.rudder_bias_std_error or 0.0), 3),
+            ]
+            for f in res.fit
+            if f.rudder_bias is not None
+        },
     }
     if res.choice is not None:
         out["chosen"] = list(res.choice.parameters)

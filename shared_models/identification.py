@@ -93,6 +93,13 @@ class IdentificationRequest(Schema):
     save_as: str | None = Field(
         None, min_length=1, max_length=MAX_NAME_LENGTH, description="The identified ship's name."
     )
+    rudder_bias: bool = Field(
+        False,
+        description="Estimate each fitted record's rudder bias too: the model is driven by the recorded "
+        "rudder less a constant angle, one unknown per record (a ship that needs some rudder to go "
+        "straight, from its propeller's side force or an offset rudder sensor, is modelled by one that "
+        "does not). The held-out records are driven by their rudder less the fitted records' mean bias.",
+    )
     starts: int = Field(1, ge=1, le=MAX_STARTS, description="Fits from this many starting points.")
     seed: int = Field(0, ge=0, le=2**63 - 1, description="The random starting points' seed.")
     mode: Literal["auto", "sync", "job"] = Field(
@@ -129,6 +136,10 @@ class RecordFit(ChannelErrors):
     noise: dict[str, float] = Field(description="The noise level each channel was weighted by (last fit).")
     time_s: list[float]
     model: dict[str, list[float]] = Field(description="The identified model's channels at the times.")
+    rudder_bias_deg: float | None = Field(
+        None, description="The record's estimated rudder bias (`rudder_bias`; null when not asked for)."
+    )
+    rudder_bias_std_error_deg: float | None = Field(None, description="Its standard error.")
 
 
 class Fit(Schema):
@@ -153,6 +164,11 @@ class ValidationRecord(ChannelErrors):
     )
     time_s: list[float]
     model: dict[str, list[float]] = Field(description="The identified model's prediction.")
+    rudder_bias_deg: float = Field(
+        0.0,
+        description="Both models were driven by the record's rudder less this (the fitted records' mean "
+        "bias with `rudder_bias`, else 0).",
+    )
 
 
 class Validation(Schema):

@@ -147,6 +147,47 @@ def test_json_arrays_are_a_record_too(
     assert arrays["vessel_id"] != answer["vessel_id"]  # other estimates (fewer channels): another ship
 
 
+def test_rudder_bias_is_estimated_per_record_when_asked(client: httpx.Client) -> None:
+    """Records whose rudder column reads 0.3 deg and -0.2 deg off the rudder that moved the ship:
+    ``rudder_bias`` gives each record's bias with its standard error, the truth within 1 % again, the
+    held-out record driven by its rudder less their mean, and the stored ship's notes say so."""
+    offsets = (0.3, -0.2)
+    runs = []
+    for rudder, offset in zip((ZIGZAG_20, TURN_35), offsets, strict=True):
+        resp = client.post("/simulations", json=simulation(rudder))
+        assert resp.status_code == 200
+        sim = resp.json()
+        s = sim["series"]
+        runs.append(
+            {
+                "time_s": sim["time_s"],
+                "rudder_deg": [d + offset for d in s["rudder_deg"]],
+                "heading_deg": s["heading_deg"],
+                "yaw_rate_deg_s": s["yaw_rate_deg_s"],
+            }
+        )
+    body = {
+        "vessel": "naval_vessel",
+        "parameters": NAMES,
+        "records": runs,
+        "validation": [runs[0]],
+        "rudder_bias": True,
+        "save_as": "naval vessel, biased rudder",
+        "mode": "sync",
+    }
+    resp = client.post("/identifications", json=body, timeout=600.0)
+    assert resp.status_code == 200, resp.text
+    got = resp.json()
+    for record, offset in zip(got["fit"]["records"], offsets, strict=True):
+        assert record["rudder_bias_deg"] == pytest.approx(offset, abs=0.01)
+        assert 0.0 < record["rudder_bias_std_error_deg"] < 0.05
+    for name in NAMES:
+        assert got["estimates"][name]["scale"] == pytest.approx(TRUTH[name], rel=0.01)
+    assert got["validation"]["records"][0]["rudder_bias_deg"] == pytest.approx(0.05, abs=0.01)
+    notes = client.get(f"/vessels/{got['vessel_id']}").json()["definition"]["notes"]
+    assert any("Rudder biases estimated" in n for n in notes)
+
+
 def test_the_identified_ship_is_stored_and_usable(client: httpx.Client, answer: dict[str, Any]) -> None:
     vid = answer["vessel_id"]
     assert vid is not None and vid.startswith("s-")

@@ -203,6 +203,44 @@ def test_several_starts_reach_the_same_minimum(noise_free: identify.Result) -> N
     assert two.runs > noise_free.runs
 
 
+OFFSETS_DEG = (0.4, -0.5)  # the recorded rudder's offsets from the rudder that drove the truth
+
+
+def _offset_records() -> list[records.Record]:
+    """The noise-free twin records with a rudder sensor offset each (the ship went as the rudder without
+    the offset drove it)."""
+    out = []
+    for (label, command), offset in zip(
+        (("zig-zag 20/20", twin.ZIGZAG_20), ("turn 35 deg", twin.TURN_35)), OFFSETS_DEG, strict=True
+    ):
+        cols = twin.truth_columns(command)
+        cols["rudder_deg"] = cols["rudder_deg"] + offset
+        out.append(records.check_record(cols, label, label, None))
+    return out
+
+
+def test_rudder_bias_per_record_recovers_the_offsets_and_the_estimates() -> None:
+    """Records whose rudder reads 0.4 deg and -0.5 deg off: fitted with ``rudder_bias``, each record's bias
+    is its offset (within 0.01 deg, inside its 95 % interval's scale) and every estimate is within 1 % of the
+    truth again; fitted without, the offsets bend the estimates by more than that. The held-out record is
+    driven by its rudder less the mean bias."""
+    recs = _offset_records()
+    held = [records.check_record(twin.truth_columns(twin.ZIGZAG_10), "zz10", "zz10", None)]
+    res = identify.identify(identify.plan(NAVAL, recs, held, NAMES, rudder_bias=True))
+    assert res.status == "converged"
+    for fit, offset in zip(res.fit, OFFSETS_DEG, strict=True):
+        assert fit.rudder_bias is not None and fit.rudder_bias_std_error is not None
+        assert math.degrees(fit.rudder_bias) == pytest.approx(offset, abs=0.01)
+        assert fit.errors.rms["heading_deg"] < 0.01
+    for e in res.estimates:
+        assert abs(e.scale / twin.TRUTH[e.name] - 1.0) < 0.01, (e.name, e.scale)
+    assert res.validation[0].rudder_bias == pytest.approx(math.radians(np.mean(OFFSETS_DEG)), abs=1e-4)
+    plain = identify.identify(identify.plan(NAVAL, recs, (), NAMES))
+    assert all(f.rudder_bias is None for f in plain.fit)
+    worst = max(abs(e.scale / twin.TRUTH[e.name] - 1.0) for e in plain.estimates)
+    assert worst > 0.01
+
+
 def test_a_fit_stopped_at_its_evaluation_limit_says_so(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(estimate, "MAX_EVALUATIONS", 2)
     res = identify.identify(identify.plan(NAVAL, twin.twin_records(None), (), NAMES))

@@ -54,6 +54,7 @@ def plan(req: IdentificationRequest, limits: work.Limits = work.LIMITS) -> Plan:
             req.starts,
             req.seed,
             limits,
+            req.rudder_bias,
         )
 
 
@@ -63,6 +64,10 @@ def typical_steps(p: Plan) -> int:
 
 def small(p: Plan) -> bool:
     return typical_steps(p) <= SYNC_MAX_STEPS
+
+
+def _degrees(x: float | None) -> float | None:
+    return None if x is None else _finite(math.degrees(x))
 
 
 def _finite(x: float) -> float | None:
@@ -89,6 +94,10 @@ def provenance(result: identify.Result) -> list[str]:
         f"{e.name} = {e.value:.6g} (x{e.scale:.4f}, 95 % [{e.ci95[0]:.6g}, {e.ci95[1]:.6g}])"
         for e in result.estimates
     )
+    biases = [
+        f"{f.label} {math.degrees(f.rudder_bias):+.3f}°" for f in result.fit if f.rudder_bias is not None
+    ]
+    bias = [f"Rudder biases estimated: {', '.join(biases)}."] if biases else []
     return [
         f"Identified from trial records, SHA-256 {result.records_sha256} (records: "
         + ", ".join(f.label for f in result.fit)
@@ -96,6 +105,7 @@ def provenance(result: identify.Result) -> list[str]:
         f"Method: {identify.METHOD}; status {result.status}.",
         f"Estimates: {estimates}.",
         f"Residuals: {fits}.",
+        *bias,
     ]
 
 
@@ -135,6 +145,8 @@ def body(
             "noise": f.noise,
             "time_s": f.time,
             "model": dict(f.model),
+            "rudder_bias_deg": _degrees(f.rudder_bias),
+            "rudder_bias_std_error_deg": _degrees(f.rudder_bias_std_error),
         }
         for f, s in zip(result.fit, p.records, strict=True)
     ]
@@ -153,6 +165,7 @@ def body(
             },
             "time_s": v.time,
             "model": dict(v.model),
+            "rudder_bias_deg": math.degrees(v.rudder_bias),
         }
         for v in result.validation
     ]

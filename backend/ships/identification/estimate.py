@@ -67,6 +67,7 @@ class Plan:
     parameters: tuple[str, ...] | None
     starts: int = 1
     seed: int = 0
+    rudder_bias: bool = False
 
     @property
     def steps_per_evaluation(self) -> int:
@@ -79,7 +80,7 @@ class Plan:
     @property
     def max_runs(self) -> int:
         """Model runs of the whole identification at most (every fit to its evaluation limit)."""
-        p = self.n_parameters
+        p = self.n_parameters + (1 if self.rudder_bias else 0)
         per_fit = MAX_EVALUATIONS * (1 + p) * len(self.records)
         choose = 0
         if self.parameters is None:
@@ -144,6 +145,7 @@ def bounds(vessel: Vessel, names: Sequence[str]) -> tuple[np.ndarray, np.ndarray
 
 
 START_STEP = 1e-6  # absolute step (SI, rad) of the Jacobian's differences in an initial state
+BIAS_STEP = 1e-6  # rad: the same in a record's rudder bias
 
 
 @dataclass
@@ -152,7 +154,10 @@ class Problem:
 
     The unknowns ``x`` are the p scale factors, then for each record the changes of its initial measured
     states (``model.Setup.start``, SI/rad): nuisance parameters, so that the noise of a record's first
-    samples does not offset its whole run and the intervals of the scale factors account for it."""
+    samples does not offset its whole run and the intervals of the scale factors account for it. With
+    ``rudder_bias``, each record also has a rudder neutral angle (rad, the record's last unknown): the
+    model is driven by the recorded rudder less it, as a ship that needs some rudder to go straight (a
+    propeller's side force, an offset of the angle sensor) is modelled by one that does not."""
 
     vessel: Vessel
     setups: tuple[model.Setup, ...]
@@ -162,6 +167,7 @@ class Problem:
     progress: Progress | None = None
     runs: int = 0
     cache: dict[bytes, list[np.ndarray]] = field(default_factory=dict)
+    rudder_bias: bool = False
 
     @property
     def p(self) -> int:
@@ -169,20 +175,37 @@ class Problem:
 
     @property
     def size(self) -> int:
-        """Unknowns: the scale factors and every record's initial states."""
-        return self.p + sum(len(s.start) for s in self.setups)
+        """Unknowns: the scale factors and every record's initial states (and rudder bias)."""
+        return self.p + sum(self._nuisances(s) for s in self.setups)
+
+    def _nuisances(self, s: model.Setup) -> int:
+        return len(s.start) + (1 if self.rudder_bias else 0)
 
     def x0(self, theta: np.ndarray) -> np.ndarray:
         return np.concatenate([theta, np.zeros(self.size - self.p)])
 
     def nuisance_names(self) -> list[str]:
-        return [f"{s.record.label}: initial {state}" for s in self.setups for state in s.start]
+        names = []
+        for s in self.setups:
+            names += [f"{s.record.label}: initial {state}" for state in s.start]
+            if self.rudder_bias:
+                names.append(f"{s.record.label}: rudder bias")
+        return names
 
     def _offsets(self, x: np.ndarray) -> list[np.ndarray]:
+        """Per record, the changes of its initial measured states."""
         out, i = [], self.p
         for s in self.setups:
             out.append(x[i : i + len(s.start)])
-            i += len(s.start)
+            i += self._nuisances(s)
+        return out
+
+    def biases(self, x: np.ndarray) -> list[float]:
+        """Per record, its rudder bias (rad; 0 without ``rudder_bias``)."""
+        out, i = [], self.p
+        for s in self.setups:
+            i += self._nuisances(s)
+            out.append(float(x[i - 1]) if self.rudder_bias else 0.0)
         return out
 
     def variant(self, theta: np.ndarray) -> Variant:
@@ -193,10 +216,15 @@ class Problem:
         ch = model.channels(self.vessel, s, out)
         return np.concatenate([(ch[c] - s.record.channels[c]) / sigma[c] for c in s.fitted])
 
-    def _run(self, k: int, rows: Sequence[tuple[np.ndarray, np.ndarray]]) -> list[np.ndarray]:
-        """Record ``k``'s weighted residuals of each (theta, initial-state change), one batched run."""
+    def _run(
+        self, k: int, rows: Sequence[tuple[np.ndarray, np.ndarray]], bias: float = 0.0
+    ) -> list[np.ndarray]:
+        """Record ``k``'s weighted residuals of each (theta, initial-state change) under the rudder less
+        ``bias``, one batched run."""
         variants = [self.variant(theta) for theta, _ in rows]
-        outs, _ = model.run_variants(self.vessel, self.setups[k], variants, self.budget, [o for _, o in rows])
+        outs, _ = model.run_variants(
+            self.vessel, self.setups[k], variants, self.budget, [o for _, o in rows], bias
+        )
         self.runs += len(rows)
         if self.progress is not None:
             self.progress(len(rows))
@@ -207,8 +235,10 @@ class Problem:
         if key not in self.cache:
             if len(self.cache) > 64:
                 self.cache.clear()
-            theta, offsets = x[: self.p], self._offsets(x)
-            self.cache[key] = [self._run(k, [(theta, offsets[k])])[0] for k in range(len(self.setups))]
+            theta, offsets, biases = x[: self.p], self._offsets(x), self.biases(x)
+            self.cache[key] = [
+                self._run(k, [(theta, offsets[k])], biases[k])[0] for k in range(len(self.setups))
+            ]
         return self.cache[key]
 
     def fun(self, x: np.ndarray) -> np.ndarray:
@@ -218,7 +248,7 @@ class Problem:
         """Forward differences: for each record, the p models with one scale factor perturbed and the
         models with one of its initial states perturbed, in one batched run."""
         f0 = self.segments(x)
-        theta, offsets = x[: self.p], self._offsets(x)
+        theta, offsets, biases = x[: self.p], self._offsets(x), self.biases(x)
         steps = FD_STEP * np.maximum(np.abs(theta), 1e-3)
         J = np.zeros((sum(f.size for f in f0), self.size))
         row, col = 0, self.p
@@ -232,14 +262,17 @@ class Problem:
                 o = offsets[k].copy()
                 o[m] += START_STEP
                 rows.append((theta, o))
-            seg = self._run(k, rows)
+            seg = self._run(k, rows, biases[k])
             n = f0[k].size
             for i in range(self.p):
                 J[row : row + n, i] = (seg[i] - f0[k]) / steps[i]
             for m in range(len(s.start)):
                 J[row : row + n, col + m] = (seg[self.p + m] - f0[k]) / START_STEP
+            if self.rudder_bias:  # another rudder: a run of its own
+                shifted = self._run(k, [(theta, offsets[k])], biases[k] + BIAS_STEP)[0]
+                J[row : row + n, col + len(s.start)] = (shifted - f0[k]) / BIAS_STEP
             row += n
-            col += len(s.start)
+            col += self._nuisances(s)
         return J
 
     def channel_rms(self, x: np.ndarray) -> list[dict[str, float]]:
@@ -279,6 +312,7 @@ class Start:
     lo: np.ndarray
     hi: np.ndarray
     seconds: float | None
+    rudder_bias: bool = False
 
 
 @dataclass(frozen=True)
@@ -295,14 +329,20 @@ def start_of(
     v = problem.vessel
     stored = v.id not in VESSELS and v.definition is not None
     definition = v.definition.to_json() if stored and v.definition is not None else None
-    return Start(v.id, definition, problem.setups, problem.names, problem.sigma, theta0, lo, hi, seconds)
+    return Start(
+        v.id, definition, problem.setups, problem.names, problem.sigma, theta0, lo, hi, seconds,
+        problem.rudder_bias,
+    )  # fmt: skip
 
 
 def run_start(start: Start) -> Started:
     """Fit one :class:`Start` (in any process: the ship is built from its definition where it is not
     known there)."""
     vessel = ensure(start.vessel_id, start.definition) or get_vessel(start.vessel_id)
-    problem = Problem(vessel, start.setups, start.names, start.sigma, work.Budget(start.seconds))
+    problem = Problem(
+        vessel, start.setups, start.names, start.sigma, work.Budget(start.seconds),
+        rudder_bias=start.rudder_bias,
+    )  # fmt: skip
     return Started(fit(problem, start.theta0, start.lo, start.hi), problem.runs)
 
 

@@ -52,6 +52,8 @@ class RecordFit:
     noise: Mapping[str, float]  # the noise level each channel was weighted by
     model: Mapping[str, np.ndarray]  # the identified model's channels at the record's times
     time: np.ndarray
+    rudder_bias: float | None = None  # rad, estimated (None: not asked for)
+    rudder_bias_std_error: float | None = None  # rad
 
 
 @dataclass(frozen=True)
@@ -65,6 +67,7 @@ class Validation:
     base_metrics: metrics.Metrics | None
     model: Mapping[str, np.ndarray]
     time: np.ndarray
+    rudder_bias: float = 0.0  # rad: the rudder less this drove both models (the fitted records' mean)
 
 
 @dataclass(frozen=True)
@@ -103,6 +106,7 @@ def plan(
     starts: int = 1,
     seed: int = 0,
     limits: work.Limits = work.LIMITS,
+    rudder_bias: bool = False,
 ) -> Plan:
     """Check everything that can be checked before a run: the parameters, each record against the vessel
     and the work limits, the whole identification's work."""
@@ -119,7 +123,8 @@ def plan(
         raise IdentificationError(f"initial_speed_m_s must be > 0, got {speed}", "initial_speed_m_s")
     setups = tuple(model.setup(vessel, r, speed, f"records.{i}", limits) for i, r in enumerate(records))
     held = tuple(model.setup(vessel, r, speed, f"validation.{i}", limits) for i, r in enumerate(validation))
-    p = Plan(vessel, setups, held, None if parameters is None else tuple(parameters), starts, seed)
+    names = None if parameters is None else tuple(parameters)
+    p = Plan(vessel, setups, held, names, starts, seed, rudder_bias)
     worst = p.max_runs * max(s.steps for s in (*setups, *held))
     if worst > estimate.MAX_WORK_STEPS:
         raise IdentificationError(
@@ -157,9 +162,11 @@ def _record_series(s: model.Setup) -> dict[str, np.ndarray]:
 
 
 def _validate(
-    vessel: Vessel, s: model.Setup, theta_variant: Variant, budget: work.Budget | None
+    vessel: Vessel, s: model.Setup, theta_variant: Variant, budget: work.Budget | None, bias: float = 0.0
 ) -> Validation:
-    outs, _ = model.run_variants(vessel, s, [theta_variant, Variant()], budget)
+    """The held-out record predicted by the identified and the base model, both driven by its rudder less
+    ``bias`` (rad)."""
+    outs, _ = model.run_variants(vessel, s, [theta_variant, Variant()], budget, None, bias)
     ident = model.channels(vessel, s, outs[0])
     base = model.channels(vessel, s, outs[1])
     t, rudder = s.record.time, s.record.rudder
@@ -171,8 +178,21 @@ def _validate(
         trajectories = (rec, model.series(vessel, s, outs[0]), model.series(vessel, s, outs[1]))
         found = [metrics.measure(kind, t, rudder, t_exec, tr, switch) for tr in trajectories]
     return Validation(
-        s.record.label, _errors(s, ident), _errors(s, base), kind, found[0], found[1], found[2], ident, t
-    )
+        s.record.label, _errors(s, ident), _errors(s, base), kind, found[0], found[1], found[2], ident, t,
+        bias,
+    )  # fmt: skip
+
+
+def _bias_std_errors(problem: Problem, nuisance_se: np.ndarray) -> list[float | None]:
+    """Per record, the standard error of its rudder bias (the last of its nuisance unknowns)."""
+    if not problem.rudder_bias:
+        return [None] * len(problem.setups)
+    out: list[float | None] = []
+    i = 0
+    for s in problem.setups:
+        i += len(s.start) + 1
+        out.append(float(nuisance_se[i - 1]))
+    return out
 
 
 def records_sha256(records: Sequence[Record]) -> str:
@@ -207,7 +227,7 @@ def identify(
     else:
         names = p.parameters
     sig = estimate.sigmas(p.records)
-    problem = Problem(vessel, p.records, tuple(names), sig, budget, progress)
+    problem = Problem(vessel, p.records, tuple(names), sig, budget, progress, rudder_bias=p.rudder_bias)
     lo_t, hi_t = estimate.bounds(vessel, names)
     lo, hi = estimate.full_bounds(problem, lo_t, hi_t)
     x0 = problem.x0(np.ones(len(names)))
@@ -227,7 +247,10 @@ def identify(
              for c in s.fitted}
             for s, rms_c, sg in zip(p.records, rms, sig, strict=True)
         ]  # fmt: skip
-        problem = Problem(vessel, p.records, tuple(names), new_sig, budget, progress, problem.runs)
+        problem = Problem(
+            vessel, p.records, tuple(names), new_sig, budget, progress, problem.runs,
+            rudder_bias=p.rudder_bias,
+        )  # fmt: skip
         sig = new_sig
         second = estimate.fit(problem, best.theta, lo, hi)
         iterations += second.iterations
@@ -260,11 +283,20 @@ def identify(
         warnings.append(f"the fit did not converge ({best.status}): {best.message}")
     variant = Variant(scales=dict(zip(names, (float(x) for x in theta), strict=True)))
     fits_out = []
-    for s, sg, off in zip(p.records, sig, problem._offsets(x), strict=True):
-        outs, _ = model.run_variants(vessel, s, [variant], budget, [off])
+    biases = problem.biases(x)
+    bias_se = _bias_std_errors(problem, st.nuisance_std_error)
+    for s, sg, off, b, b_se in zip(p.records, sig, problem._offsets(x), biases, bias_se, strict=True):
+        outs, _ = model.run_variants(vessel, s, [variant], budget, [off], b)
         ch = model.channels(vessel, s, outs[0])
-        fits_out.append(RecordFit(s.record.label, _errors(s, ch), sg, ch, s.record.time))
-    validation = tuple(_validate(vessel, s, variant, budget) for s in p.validation)
+        fits_out.append(
+            RecordFit(
+                s.record.label, _errors(s, ch), sg, ch, s.record.time,
+                b if p.rudder_bias else None, b_se,
+            )
+        )  # fmt: skip
+    # a held-out record has no bias of its own: the ship's neutral angle is the fitted records' mean
+    held_bias = float(np.mean(biases)) if p.rudder_bias else 0.0
+    validation = tuple(_validate(vessel, s, variant, budget, held_bias) for s in p.validation)
     runs = problem.runs + len(p.records) + 2 * len(p.validation)
     return Result(
         vessel.id, tuple(estimates), st.correlation, tuple(warnings), tuple(fits_out), validation, choice,

@@ -133,11 +133,14 @@ def run_variants(
     variants: Sequence[Variant],
     budget: work.Budget | None = None,
     offsets: Sequence[np.ndarray] | None = None,
+    bias: float = 0.0,
 ) -> tuple[list[np.ndarray], np.ndarray]:
     """Every variant under the record's rudder in one batched run: for each, the kernels' output (the
     integrated state, then the rudder, per sample of the grid; a run that stopped early holds its last
     valid sample), and each run's integrator status (``integrate.OK``...). ``offsets``: per variant, a
-    change of the initial measured states (SI, rad; in the order of :attr:`Setup.start`)."""
+    change of the initial measured states (SI, rad; in the order of :attr:`Setup.start`). ``bias`` (rad):
+    the rudder's neutral angle, subtracted from the record's rudder (the model is driven by
+    ``rudder - bias``)."""
     builds = [build(vessel, v, s.speed) for v in variants]
     nx = len(vessel.state_names)
     PB = np.stack([b.P for b, _, _ in builds])
@@ -147,12 +150,14 @@ def run_variants(
         Z0[i, :nx] = b.x0
         for state, value in s.start.items():
             Z0[i, vessel.channels[state]] = value
-        Z0[i, nx] = s.record.rudder[0]
+        Z0[i, nx] = s.record.rudder[0] - bias
         if offsets is not None:
             for state, d in zip(s.start, offsets[i], strict=True):
                 Z0[i, vessel.channels[state]] += d
     lims = [run_constants(vessel, s.speed, None, values, b.P) for b, values, _ in builds]
     kind, cpar, ts_t, ts_a = commands.encode(s.command)
+    if bias != 0.0:
+        ts_a = ts_a - bias
     OUT = np.empty((len(builds), s.n_out, nx + 2))
     CSTATE = np.zeros((len(builds), integrate.CSTATE_SIZE))
     info = np.zeros((len(builds), 3))

@@ -22,6 +22,7 @@ class Statistics:
     t95: float
     warnings: tuple[str, ...]
     singular: np.ndarray  # of the column-normalised Jacobian, largest first
+    nuisance_std_error: np.ndarray  # of the other unknowns (initial states, rudder biases), in order
 
 
 def statistics(names: Sequence[str], J: np.ndarray, r: np.ndarray, p: int) -> Statistics:
@@ -41,7 +42,7 @@ def statistics(names: Sequence[str], J: np.ndarray, r: np.ndarray, p: int) -> St
     d = np.sqrt(np.maximum(np.diag(cov_n), 1e-300))
     corr = cov_n / np.outer(d, d)
     np.fill_diagonal(corr, 1.0)
-    se, corr = se[:p], corr[:p, :p]
+    se, nuisance, corr = se[:p], se[p:], corr[:p, :p]
     warnings = []
     for i in range(p):
         for j in range(i + 1, p):
@@ -58,7 +59,7 @@ def statistics(names: Sequence[str], J: np.ndarray, r: np.ndarray, p: int) -> St
                 f"{sv[k] / sv[0]:.1e} of the largest): mostly {', '.join(big)}"
             )
     t95 = float(scipy.stats.t.ppf(0.975, dof))
-    return Statistics(se, corr, dof, s2, t95, tuple(warnings), sv)
+    return Statistics(se, corr, dof, s2, t95, tuple(warnings), sv, nuisance)
 
 
 def determined(problem: Problem, x: np.ndarray, field_name: str = "parameters") -> np.ndarray:
