@@ -3,30 +3,21 @@ usable in every tab like a built-in one.
 
 Two ways to define it:
 
-- **Main particulars** and a model (``mmg``: the MMG standard method; ``linear``: Clarke et al. 1983): each
-  particular a :class:`~frontend.panels.fields.NumberField` labelled with its unit, its allowed range and its
-  meaning as a tooltip, all taken from :mod:`shared_models.particulars` (the backend checks the same ranges;
-  a test compares them). A value outside its range is refused beside its field and never sent; a range
-  that depends on another particular (the beam below the length) is checked again whenever that one
-  changes. The optional particulars are sent only when ticked (otherwise the backend's default, shown).
-- **A coefficient table**: a built-in or stored ship (``base``) whose values the lines given replace, or a
-  family and its complete table; the lines ("name, value") are typed or loaded from a file (JSON: a
-  ``{"parameters": ...}`` body, a ``GET /vessels/{id}`` answer, or ``{name: value}``; CSV: ``name,value``).
+- **Main particulars** and a model: the form is :class:`frontend.panels.ship_form.ParticularsForm`, one
+  checked box per particular of :mod:`shared_models.particulars`.
+- **A coefficient table** (here): a built-in or stored ship (``base``) whose values the lines given
+  replace, or a family and its complete table; the lines ("name, value") are typed or loaded from a file.
+  Reading the lines and files, and the request's body, is :mod:`frontend.state.ship_table` (no viser).
 
-Saving shows the backend's answer: the id, the delete token (shown once: keep it), the ``?vessel=`` link,
-the warnings (a particular outside a regression's data) and the derived parameter table with every source.
-A stored ship can be opened in the Run tab, and deleted with its token. The Run tab's vessel picker lists
-stored ships marked "★ … (stored)" (:func:`frontend.panels.controls.vessel_options`): the session refreshes
-it after each save or deletion here (other tabs list them when they are next opened)."""
+Saving (here) shows the backend's answer: the id, the delete token (shown once: keep it), the ``?vessel=``
+link, the warnings (a particular outside a regression's data) and the derived parameter table with every
+source. A stored ship can be opened in the Run tab, and deleted with its token. The Run tab's vessel picker
+lists stored ships marked "★ … (stored)" (:func:`frontend.panels.controls.vessel_options`): the session
+refreshes it after each save or deletion here (other tabs list them when they are next opened)."""
 
 from __future__ import annotations
 
-import csv
-import io
-import json
-import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from html import escape
 from typing import Any
 
@@ -36,171 +27,24 @@ from frontend.client import ApiError
 from frontend.figures import model_doc
 from frontend.panels import Context
 from frontend.panels.controls import vessel_options
-from frontend.panels.fields import MESSAGE_STYLE, NumberField, fmt, refused
+from frontend.panels.fields import fmt
+from frontend.panels.ship_form import ParticularsForm, html_message
 from frontend.quiet import is_quiet, quietly
 from frontend.state import ParameterEdit, SettingsError
+from frontend.state.ship_table import parse_lines, parse_table, ship_name, table_body
 from shared_models import VesselDetail, VesselSummary
-from shared_models.particulars import EXAMPLE, MODELS, PARTICULARS, Particular, refusal
 from shared_models.stored_vessels import MAX_VESSEL_NAME, StoredVessel
 
 FROM_PARTICULARS = "Main particulars"
 FROM_TABLE = "A coefficient table"  # a built-in ship changed, or a family's whole table
 NO_BASE = "— none: a family's whole table —"
 NO_STORED = "(no stored ship yet)"
-MAX_TABLE_BYTES = 512_000  # a file larger than any definition the backend stores (256 kB of JSON)
 REFUSED = "The ship was refused"
 
 
-# --- coefficient tables: text lines and files ----------------------------------------------------------
-
-
-@dataclass
-class Table:
-    """A coefficient table as a file gives it: the values, and what else the file says about the ship."""
-
-    parameters: dict[str, float]
-    family: str | None = None
-    base: str | None = None
-    name: str | None = None
-    extra: dict[str, Any] = field(default_factory=dict)  # options, description, source, hull_style
-
-
-def _number(raw: object, where: str) -> float:
-    if isinstance(raw, bool) or not isinstance(raw, int | float | str):
-        raise ValueError(f"{where}: {raw!r:.40} is not a number")
-    try:
-        x = float(raw)
-    except ValueError:
-        raise ValueError(f"{where}: “{raw}” is not a number") from None
-    if not math.isfinite(x):
-        raise ValueError(f"{where}: {raw} is not a finite number")
-    return x
-
-
-def parse_lines(text: str) -> dict[str, float]:
-    """ "name, value" lines (also "name = value", "name value", "name;value"); blank lines and lines from
-    "#" on ignored, a header "name,value" skipped. A bad line raises ValueError naming its number."""
-    out: dict[str, float] = {}
-    for i, raw in enumerate(text.splitlines(), start=1):
-        line = raw.split("#", 1)[0].strip()
-        if not line:
-            continue
-        for sep in (",", "=", ";", "\t", " "):
-            if sep in line:
-                name, _, value = line.rpartition(sep)
-                break
-        else:
-            raise ValueError(f"line {i}: “{line[:40]}” is not “name, value”")
-        name = name.strip().strip('"').strip()
-        value = value.strip().strip('"')
-        if i == 1 and name.lower() == "name" and value.lower() == "value":
-            continue
-        if not name:
-            raise ValueError(f"line {i}: no parameter name before the value")
-        if name in out:
-            raise ValueError(f"line {i}: {name} given twice")
-        out[name] = _number(value, f"line {i} ({name})")
-    return out
-
-
 def format_lines(values: dict[str, float]) -> str:
+    """``values`` as the lines :func:`~frontend.state.ship_table.parse_lines` reads back, every digit kept."""
     return "\n".join(f"{name}, {fmt(x)}" for name, x in values.items())
-
-
-def parse_table(filename: str, content: bytes) -> Table:
-    """A table file: JSON (a POST /vessels table body, a GET /vessels/{id} answer whose ``parameters`` is a
-    list of {name, value}, or a plain {name: value} object) or CSV ("name,value" rows). ValueError: why
-    not, with the line or key."""
-    if len(content) > MAX_TABLE_BYTES:
-        raise ValueError(f"the file is {len(content)} bytes; at most {MAX_TABLE_BYTES}")
-    try:
-        text = content.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        raise ValueError("the file is not UTF-8 text (JSON or CSV)") from None
-    if filename.lower().endswith(".json") or text.lstrip().startswith(("{", "[")):
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as err:
-            raise ValueError(f"not valid JSON: {err.msg} at line {err.lineno}") from None
-        return _json_table(data)
-    rows = list(csv.reader(io.StringIO(text)))
-    lines = "\n".join(",".join(cell.strip() for cell in row[:2]) if row else "" for row in rows)
-    for i, row in enumerate(rows, start=1):
-        if len(row) > 2 and any(cell.strip() for cell in row[2:]):
-            raise ValueError(f"line {i}: {len(row)} columns; a table is “name,value”")
-    return Table(parse_lines(lines))
-
-
-def _json_table(data: object) -> Table:
-    if not isinstance(data, dict):
-        raise ValueError('the JSON is not an object ({"parameters": …} or {name: value})')
-    if "parameters" not in data:  # {name: value}
-        return Table({str(k): _number(v, str(k)) for k, v in data.items()})
-    params = data["parameters"]
-    if isinstance(params, list):  # GET /vessels/{id}: [{"name", "value", ...}]
-        values = {}
-        for i, row in enumerate(params):
-            if not isinstance(row, dict) or "name" not in row or "value" not in row:
-                raise ValueError(f"parameters[{i}] has no name and value")
-            values[str(row["name"])] = _number(row["value"], str(row["name"]))
-    elif isinstance(params, dict):
-        values = {str(k): _number(v, f"parameters.{k}") for k, v in params.items()}
-    else:
-        raise ValueError("parameters is neither an object nor a list of {name, value}")
-    extra = {k: data[k] for k in ("options", "description", "source", "hull_style") if data.get(k)}
-    family = data.get("family") if isinstance(data.get("family"), str) else None
-    base = data.get("base") if isinstance(data.get("base"), str) else None
-    name = data.get("name") if isinstance(data.get("name"), str) else None
-    if isinstance(data.get("definition"), dict):  # a GET answer of a stored ship: its family's options
-        extra.setdefault("options", data["definition"].get("options") or {})
-    return Table(values, family=None if base else family, base=base, name=name, extra=extra)
-
-
-# --- the panel -----------------------------------------------------------------------------------------
-
-
-@dataclass
-class ParticularField:
-    spec: Particular
-    box: NumberField
-    given: viser.GuiCheckboxHandle | None  # an optional particular: sent only when ticked
-    why: str = ""  # the range check's refusal (beside the box), "" if accepted
-
-    @property
-    def sent(self) -> bool:
-        return self.given is None or bool(self.given.value)
-
-
-def _html_message(why: str) -> str:
-    return f'<div style="{MESSAGE_STYLE}">⚠ {escape(why, quote=False)}</div>' if why else ""
-
-
-ABOUT_STYLE = "font-size:11px;color:#666;line-height:1.3;margin:-6px 0 4px 0;padding-left:4px"
-
-
-def about_html(p: Particular) -> str:
-    """The line under a particular's box: its symbol, allowed range with the unit, and meaning."""
-    unit = f" {p.unit}" if p.unit else ""
-    return (
-        f'<div style="{ABOUT_STYLE}"><b>{escape(p.symbol)}</b> {escape(p.allowed())}{escape(unit)}: '
-        f"{escape(p.meaning)}</div>"
-    )
-
-
-def meaning_table() -> str:
-    """Every particular: unit, allowed range, default and meaning (the fields' tooltips, all at once)."""
-    rows = [
-        "| particular | unit | allowed | default | meaning |",
-        "| --- | --- | --- | --- | --- |",
-    ]
-    for p in PARTICULARS:
-        default = p.default_text or (fmt(p.default) if p.default is not None else "")
-        symbol = "" if p.symbol == p.label else f" {p.symbol}"  # "GM", not "GM GM"
-        rows.append(
-            f"| {p.label}{symbol} (`{p.name}`) | {p.unit or '–'} | {p.allowed()} "
-            f"| {'required' if p.required else default} | {p.meaning} |"
-        )
-    return "\n".join(rows)
 
 
 class ShipPanel:
@@ -237,17 +81,7 @@ class ShipPanel:
         self.name = gui.add_text("Name", initial_value="My feeder", hint=f"1 to {MAX_VESSEL_NAME} characters")
         self.name_message = gui.add_html("", visible=False)
         self.mode = gui.add_dropdown("Define from", options=[FROM_PARTICULARS, FROM_TABLE])
-        with gui.add_folder("Main particulars") as self.particulars_folder:
-            self.model = gui.add_dropdown(
-                "Model", options=list(MODELS), initial_value="mmg", hint="mmg or linear: see below"
-            )
-            self.model_note = gui.add_markdown("")
-            self.fields = {p.name: self._particular(gui, p) for p in PARTICULARS if p.required}
-            with gui.add_folder("Optional particulars", expand_by_default=False):
-                gui.add_markdown("_Ticked: sent; unticked: the backend's default (shown) is used._")
-                self.fields.update({p.name: self._particular(gui, p) for p in PARTICULARS if not p.required})
-            with gui.add_folder("What each particular means", expand_by_default=False):
-                gui.add_markdown(meaning_table())
+        self.form = ParticularsForm(gui)
         with gui.add_folder("Coefficient table", visible=False) as self.table_folder:
             self.base = gui.add_dropdown(
                 "Start from", options=[NO_BASE], hint="a ship whose values the lines below replace"
@@ -288,36 +122,13 @@ class ShipPanel:
             self.delete_message = gui.add_markdown("")
         self.set_vessels(vessels)
         self._wire()
-        self._show_model()
-        self._check_all()
         ctx.notices.name_fields(self.labels)
 
     # --- building ------------------------------------------------------------------------------------
 
-    def _particular(self, gui: viser.GuiApi, p: Particular) -> ParticularField:
-        unit = f" ({p.unit})" if p.unit else ""
-        # the label is the word and the unit (viser's label column is narrow, and breaks a label after
-        # "_": "Rudder area A_R (m²)" was shown as "A_" / "R (m²)"); the symbol, the allowed range and the
-        # meaning are on a line under the box, always in view (the tooltip says them too)
-        # the constant, inclusive ends go to the box itself; the others (an open end, another particular
-        # times a factor) are checked here, beside the same box
-        lo = p.lower.factor if p.lower is not None and not p.lower.of and not p.lower.exclusive else None
-        hi = p.upper.factor if p.upper is not None and not p.upper.of and not p.upper.exclusive else None
-        hint = f"{p.symbol}, allowed {p.allowed()}{unit}. {p.meaning}"
-        given = None
-        if not p.required:
-            default = p.default_text or fmt(p.default or 0.0)
-            given = gui.add_checkbox(f"Give the {p.label.lower()}", False, hint=f"default: {default}")
-        initial = EXAMPLE.get(p.name, p.default if p.default is not None else 1.0)
-        box = NumberField(gui, f"{p.label}{unit}", initial, lo, hi, unit=p.unit, hint=hint, integer=p.integer)
-        gui.add_html(about_html(p), order=box.order + 0.5)  # right under the box, above its refusal
-        if given is not None:
-            box.disabled = True
-        return ParticularField(p, box, given)
-
     def labels(self) -> dict[str, str]:
         """The backend's field names -> this tab's labels (for the notices)."""
-        out = {f"particulars.{n}": f.box.label for n, f in self.fields.items()}
+        out = self.form.labels()
         out.update({"name": self.name.label, "parameters": self.values.label, "base": self.base.label})
         out["family"] = self.family.label
         return out
@@ -347,11 +158,6 @@ class ShipPanel:
 
     def _wire(self) -> None:
         self.mode.on_update(lambda _: self._show_mode())
-        self.model.on_update(lambda _: self._show_model())
-        for f in self.fields.values():
-            f.box.on_update(lambda _: self._check_all())
-            if f.given is not None:
-                f.given.on_update(lambda _, f=f: self._toggle(f))  # type: ignore[misc]
         self.base.on_update(lambda _: None if is_quiet() else self._show_base())
         self.family.on_update(lambda _: None if is_quiet() else self._show_base())
         self.upload.on_upload(lambda e: self._uploaded(e.target.value))
@@ -365,52 +171,10 @@ class ShipPanel:
 
     def _show_mode(self) -> None:
         table = self.mode.value == FROM_TABLE
-        self.particulars_folder.visible = not table
+        self.form.folder.visible = not table
         self.table_folder.visible = table
         if table and not self.base_table.content:
             self._show_base()
-
-    def _show_model(self) -> None:
-        self.model_note.content = f"_{MODELS[self.model.value]}._"
-
-    def _toggle(self, f: ParticularField) -> None:
-        f.box.disabled = not f.sent
-        self._check_all()
-
-    def values_now(self) -> dict[str, float]:
-        """The particulars the boxes hold now (the last accepted value of each sent one)."""
-        return {n: f.box.value for n, f in self.fields.items() if f.sent}
-
-    def _check_all(self) -> None:
-        """Every sent box's range against the others (a change of the length moves the beam's range); an
-        unticked optional one shows the default the backend takes."""
-        values = self.values_now()
-        for n, f in self.fields.items():
-            if not f.sent:
-                f.why = ""
-                if n == "rudder_aspect_ratio" and values.get("rudder_area_m2", 0.0) > 0.0:
-                    f.box.show(values["rudder_height_m"] ** 2 / values["rudder_area_m2"])
-                elif f.spec.default is not None:
-                    f.box.show(f.spec.default)
-                continue
-            if f.box.error:  # the box's own refusal (not a number, below its floor) stands
-                f.why = ""
-                continue
-            why = refusal(n, f.box.value, values) or ""
-            f.why = why
-            f.box.message.content = _html_message(why)
-            f.box.message.visible = bool(why) and f.box.visible
-
-    def _refused_particular(self) -> str | None:
-        """ "label: why" of the first box refused (by itself or its range), None if all are accepted."""
-        boxes = [f.box for f in self.fields.values() if f.sent]
-        first = refused(boxes)
-        if first is not None:
-            return first
-        for f in self.fields.values():
-            if f.sent and f.why:
-                return f"{f.box.label}: {f.why}"
-        return None
 
     def _show_base(self, fetch: bool = True) -> None:
         """The starting ship's table, the lines' values highlighted (or the family chosen)."""
@@ -468,38 +232,18 @@ class ShipPanel:
 
     @staticmethod
     def _message(handle: viser.GuiHtmlHandle, why: str) -> None:
-        handle.content = _html_message(why)
+        handle.content = html_message(why)
         handle.visible = bool(why)
 
     # --- the request ---------------------------------------------------------------------------------
 
     def body(self) -> dict[str, object]:
         """The POST /vessels body the tab shows; SettingsError names the field that is refused."""
-        name = str(self.name.value).strip()
-        if not 1 <= len(name) <= MAX_VESSEL_NAME:
-            raise SettingsError(f"give the ship a name of 1 to {MAX_VESSEL_NAME} characters", "name")
+        name = ship_name(str(self.name.value))
         if self.mode.value == FROM_PARTICULARS:
-            self._check_all()
-            why = self._refused_particular()
-            if why is not None:
-                raise SettingsError(why, "particulars")
-            values: dict[str, float | int] = {}
-            for n, f in self.fields.items():
-                if f.sent:
-                    values[n] = int(f.box.value) if f.spec.integer else f.box.value
-            return {"from": "particulars", "name": name, "model": self.model.value, "particulars": values}
-        try:
-            params = parse_lines(str(self.values.value))
-        except ValueError as err:
-            raise SettingsError(str(err), "parameters") from None
+            return self.form.body(name)
         base = self._bases.get(self.base.value, "")
-        body: dict[str, object] = {"from": "table", "name": name, "parameters": params}
-        if base:
-            body["base"] = base
-        else:
-            body["family"] = self.family.value
-            body.update(self.table_extra)
-        return body
+        return table_body(name, str(self.values.value), base, self.family.value, self.table_extra)
 
     def submit(self) -> StoredVessel | None:
         """Save the ship the tab shows (POST /vessels) and show the answer; None if refused."""
@@ -534,12 +278,9 @@ class ShipPanel:
         body = self.ctx.notices.failed(err, refused=REFUSED)
         self.result.content = f"_Not saved: {escape(body)}_"
         for e in err.errors:
-            name = e["field"].removeprefix("particulars.")
-            if name in self.fields:  # beside the particular the backend names
-                f = self.fields[name]
-                f.why = e["message"]
-                self._message(f.box.message, e["message"])
-            elif e["field"].startswith(("parameters", "family", "base", "options")):
+            if self.form.show_refusal(e["field"].removeprefix("particulars."), e["message"]):
+                continue  # beside the particular the backend names
+            if e["field"].startswith(("parameters", "family", "base", "options")):
                 self._message(self.values_message, f"{e['field']}: {e['message']}")
             elif e["field"] == "name":
                 self._message(self.name_message, e["message"])

@@ -6,6 +6,8 @@
 - :mod:`~frontend.state.runs`: runs as drawn, the compared runs, the playback position;
 - :mod:`~frontend.state.session_state`: what a tab shows (:class:`SessionState`, written by the worker);
 - :mod:`~frontend.state.events`: the typed announcements and their bus (:class:`Events`).
+- :mod:`~frontend.state.ship_table`: an own ship's coefficient table from lines or a file, and its
+  ``POST /vessels`` body (the Ship tab's, :mod:`frontend.panels.ship`).
 """
 
 from frontend.state.commands import BY_KIND, KINDS, BadCommand, Command, SettingsError, parse_series

@@ -21,11 +21,13 @@ from backend.ships.errors import DefinitionError
 from backend.ships.particulars.inputs import DEFAULT_PROPELLER, Particulars
 from frontend.app import Dashboard
 from frontend.client import RudderLabClient
-from frontend.panels.ship import FROM_TABLE, NO_BASE, parse_lines, parse_table
+from frontend.panels.ship import FROM_TABLE, NO_BASE
 from frontend.session import Session
+from frontend.state import SettingsError
+from frontend.state.ship_table import parse_lines, parse_table, ship_name, table_body
 from frontend.web import vessel_from_path, workspace_from_path
 from shared_models.particulars import BY_NAME, EXAMPLE, PARTICULARS, refusal
-from shared_models.stored_vessels import StoredVessel
+from shared_models.stored_vessels import MAX_VESSEL_NAME, StoredVessel
 from tests.conftest import free_port
 from tests.frontend.test_session import session, wait_for
 
@@ -146,6 +148,30 @@ def test_table_lines_and_files() -> None:
         parse_table("v.csv", b"\xff\xfe\x00a")
 
 
+def test_a_table_ships_body_names_its_base_or_its_family() -> None:
+    """On a base ship, the lines and the base only (a file's options are its family's, not the base's);
+    without one, the family and what the file said about it. A refusal names the request field."""
+    extra = {"options": {"dof": 3}, "description": "from a file"}
+    on_base = table_body("Mine", "N_r, -0.5\nY_v = 2", "naval_vessel", "mmg", extra)
+    assert on_base == {
+        "from": "table",
+        "name": "Mine",
+        "parameters": {"N_r": -0.5, "Y_v": 2.0},
+        "base": "naval_vessel",
+    }
+    whole = table_body("Mine", "K, 1", "", "nomoto", extra)
+    assert whole == {"from": "table", "name": "Mine", "parameters": {"K": 1.0}, "family": "nomoto", **extra}
+    with pytest.raises(SettingsError, match=r"line 2 \(T\): “x” is not a number") as bad:
+        table_body("Mine", "K, 1\nT, x", "", "nomoto", {})
+    assert bad.value.field == "parameters"
+    longest = "x" * MAX_VESSEL_NAME
+    assert ship_name("  My feeder ") == "My feeder" and ship_name(longest) == longest
+    for name in ("", "   ", "x" * (MAX_VESSEL_NAME + 1)):
+        with pytest.raises(SettingsError, match=f"1 to {MAX_VESSEL_NAME} characters") as refused:
+            ship_name(name)
+        assert refused.value.field == "name"
+
+
 # --- the tab against the backend -----------------------------------------------------------------------
 
 
@@ -180,9 +206,9 @@ def test_a_ship_from_particulars_is_saved_listed_run_documented_and_deleted(
     name = unique("Test feeder")
     ship.name.value = name
     for n, x in EXAMPLE.items():
-        ship.fields[n].box.value = x
-    ship.fields["blades"].given.value = True  # type: ignore[union-attr]
-    ship.fields["blades"].box.value = 5.0
+        ship.form.fields[n].box.value = x
+    ship.form.fields["blades"].given.value = True  # type: ignore[union-attr]
+    ship.form.fields["blades"].box.value = 5.0
     ship.save.value = True  # the click
     answer = ship.saved
     assert answer is not None and ID.fullmatch(answer.id) and answer.name == name
@@ -244,7 +270,7 @@ def test_a_bad_particular_is_refused_beside_its_box_and_nothing_is_sent(
 ) -> None:
     ship = session.ship
     before = len(httpx.get(f"{api_url}/api/v1/vessels", timeout=60).json())
-    beam = ship.fields["beam_m"]
+    beam = ship.form.fields["beam_m"]
     beam.box.value = 150.0  # wider than long
     assert "(0, L_pp)" in beam.box.message.content and beam.box.message.visible
     assert beam.box.value == 150.0 and beam.box.text.value == "150"  # the text is kept, never clamped
@@ -253,12 +279,12 @@ def test_a_bad_particular_is_refused_beside_its_box_and_nothing_is_sent(
     assert session.notices.notifications[-1][0] == "Check the ship"
     assert session.notices.notifications[-1][1].startswith("Beam (m): must be in (0, L_pp)")
     # a longer ship makes the same beam right: its range is checked again when the length changes
-    ship.fields["length_m"].box.value = 200.0
+    ship.form.fields["length_m"].box.value = 200.0
     assert beam.why == "" and not beam.box.message.visible
-    ship.fields["length_m"].box.value = 140.0
+    ship.form.fields["length_m"].box.value = 140.0
     assert "L_pp = 140 m" in beam.box.message.content
-    ship.fields["draught_m"].box.value = "eight"  # the box's own refusal: not a number
-    assert "is not a number" in ship.fields["draught_m"].box.message.content
+    ship.form.fields["draught_m"].box.value = "eight"  # the box's own refusal: not a number
+    assert "is not a number" in ship.form.fields["draught_m"].box.message.content
     ship.save.value = True
     assert ship.saved is None
     assert len(httpx.get(f"{api_url}/api/v1/vessels", timeout=60).json()) == before  # nothing stored

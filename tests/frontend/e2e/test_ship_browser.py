@@ -97,13 +97,13 @@ def test_a_ship_typed_in_is_saved_picked_run_and_opened_by_its_link(
         "every particular read and accepted",
         lambda: all(
             f.box.value == float(PARTICULARS[lbl]) and not f.box.error and not f.why
-            for f in session.ship.fields.values()
+            for f in session.ship.form.fields.values()
             if (lbl := f.box.label) in PARTICULARS
         ),
         60.0,
     )
     page.wait_for_function("() => !document.body.innerText.includes('got 150 m')")
-    assert session.ship.values_now()["beam_m"] == 19.5
+    assert session.ship.form.values_now()["beam_m"] == 19.5
     page.get_by_role("button", name="Save the ship").click()
     wait_text(page, "Keep it")
     saved = session.ship.saved
