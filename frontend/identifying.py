@@ -11,13 +11,12 @@ from collections.abc import Callable
 
 from pydantic import ValidationError
 
+from frontend import jobs
 from frontend.client import ApiError, RudderLabClient, cancel_token
 from frontend.notices import Notices
 from frontend.state import SessionState, Settings, SettingsError, to_request
 from frontend.state import events as ev
 from shared_models.identification import IdentificationJob, IdentificationRequest
-
-POLL_S = 0.2  # a job's progress
 
 
 def field_errors(err: Exception) -> tuple[tuple[str, str], ...]:
@@ -73,16 +72,21 @@ class Identifying:
     def cancel_identification(self) -> None:
         """Cancel this tab's running identification job, with the cancel token its 202 gave."""
         job, token = self.state.identification_job, self.state.identification_job_token
-        if job is None:
-            return
-        try:
-            self.api.cancel_identification(job, token)
-        except ApiError as err:
-            if err.status != 404:  # 404: the job is gone already, nothing to cancel
-                self.notices.failed(err, refused="Cancelling the identification failed")
+        if job is not None:
+            jobs.cancel(
+                lambda: self.api.cancel_identification(job, token),
+                self.notices,
+                "Cancelling the identification failed",
+            )
 
     def _identify(self, request: Callable[[], IdentificationRequest]) -> None:
         st = self.state
+
+        def seen(job: IdentificationJob) -> None:
+            st.identification_job = job.job_id
+            st.identification_progress.append(job.progress)
+            self.events.emit(ev.IdentificationProgress(job))
+
         try:
             st.identification_progress = []
             self.events.emit(ev.IdentificationStarted())
@@ -90,19 +94,13 @@ class Identifying:
             answer = self.api.identify(req)
             if isinstance(answer, IdentificationJob):  # the 202 that started it: the only one with its token
                 st.identification_job_token = cancel_token(answer)
-            while isinstance(answer, IdentificationJob) and answer.status in ("queued", "running"):
-                st.identification_job = answer.job_id
-                st.identification_progress.append(answer.progress)
-                self.events.emit(ev.IdentificationProgress(answer))
-                self._closed.wait(POLL_S)
-                answer = self.api.identification_job(answer.job_id)
+            answer = jobs.follow(
+                answer, IdentificationJob, lambda j: self.api.identification_job(j.job_id), seen, self._closed
+            )
             if isinstance(answer, IdentificationJob):
                 st.identification_progress.append(answer.progress)
                 if answer.status != "done" or answer.result is None:
-                    said = f"Identification {answer.status}" + (
-                        f": {answer.message}" if answer.message else ""
-                    )
-                    self.events.emit(ev.IdentificationFailed(said))
+                    self.events.emit(ev.IdentificationFailed(jobs.ended("Identification", answer)))
                     return
                 answer = answer.result
             with st.lock:

@@ -16,6 +16,7 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 
+from frontend import jobs
 from frontend.client import ApiError, RudderLabClient, cancel_token
 from frontend.identifying import Identifying
 from frontend.notices import Notices
@@ -30,7 +31,6 @@ from shared_models.uncertainty import UncertaintyJob, UncertaintyRequest
 
 DEBOUNCE_S = 0.05  # coalesce a burst of slider updates (the browser sends one per ~50 ms)
 RETRY_S = 2.0
-POLL_S = 0.2  # a sensitivity job's progress
 
 
 class Worker(StoredStudies, Identifying):
@@ -269,17 +269,18 @@ class Worker(StoredStudies, Identifying):
         """Cancel this tab's running sensitivity job, with the cancel token its 202 gave."""
         job, token = self.state.study_job, self.state.study_job_token
         if job is not None:
-            self._cancel(lambda: self.api.cancel_sensitivity(job, token), "Cancelling the study failed")
-
-    def _cancel(self, cancel: Callable[[], object], refused: str) -> None:
-        try:
-            cancel()
-        except ApiError as err:
-            if err.status != 404:  # 404: the job is gone already, nothing to cancel
-                self.notices.failed(err, refused=refused)
+            jobs.cancel(
+                lambda: self.api.cancel_sensitivity(job, token), self.notices, "Cancelling the study failed"
+            )
 
     def _study(self, request: Callable[[], SensitivityRequest]) -> None:
         st = self.state
+
+        def seen(job: SensitivityJob) -> None:
+            st.study_job = job.job_id
+            st.study_progress.append(job.progress)
+            self.events.emit(ev.SensitivityProgress(job))
+
         try:
             req = request()
             st.study_progress = []
@@ -287,21 +288,18 @@ class Worker(StoredStudies, Identifying):
             answer = self.api.sensitivity(req)
             if isinstance(answer, SensitivityJob):  # the 202 that started it: the only one with its token
                 st.study_job_token = cancel_token(answer)
-            while isinstance(answer, SensitivityJob) and answer.status in ("queued", "running"):
-                st.study_job = answer.job_id
-                st.study_progress.append(answer.progress)
-                self.events.emit(ev.SensitivityProgress(answer))
-                self._closed.wait(POLL_S)
-                answer = self.api.sensitivity_job(answer.job_id, rows_from=answer.rows_total)
+            answer = jobs.follow(  # while it runs, only the rows not seen yet
+                answer,
+                SensitivityJob,
+                lambda j: self.api.sensitivity_job(j.job_id, rows_from=j.rows_total),
+                seen,
+                self._closed,
+            )
             if isinstance(answer, SensitivityJob):  # finished: fetch every row once
                 answer = self.api.sensitivity_job(answer.job_id)
                 st.study_progress.append(answer.progress)
                 if answer.status != "done":
-                    self.events.emit(
-                        ev.SensitivityFailed(
-                            f"Study {answer.status}" + (f": {answer.message}" if answer.message else "")
-                        )
-                    )
+                    self.events.emit(ev.SensitivityFailed(jobs.ended("Study", answer)))
                     return
             st.study = answer  # before the bars appear, so a click at once finds them
             self.events.emit(ev.SensitivityAnswer(answer))
@@ -329,10 +327,18 @@ class Worker(StoredStudies, Identifying):
         """Cancel this tab's running Monte Carlo job, with the cancel token its 202 gave."""
         job, token = self.state.uncertainty_job, self.state.uncertainty_job_token
         if job is not None:
-            self._cancel(lambda: self.api.cancel_uncertainty(job, token), "Cancelling the study failed")
+            jobs.cancel(
+                lambda: self.api.cancel_uncertainty(job, token), self.notices, "Cancelling the study failed"
+            )
 
     def _uncertainty(self, request: Callable[[], UncertaintyRequest]) -> None:
         st = self.state
+
+        def seen(job: UncertaintyJob) -> None:
+            st.uncertainty_job = job.job_id
+            st.uncertainty_progress.append(job.progress)
+            self.events.emit(ev.UncertaintyProgress(job))
+
         try:
             req = request()
             st.uncertainty_progress = []
@@ -340,20 +346,13 @@ class Worker(StoredStudies, Identifying):
             answer = self.api.uncertainty(req)
             if isinstance(answer, UncertaintyJob):  # the 202 that started it: the only one with its token
                 st.uncertainty_job_token = cancel_token(answer)
-            while isinstance(answer, UncertaintyJob) and answer.status in ("queued", "running"):
-                st.uncertainty_job = answer.job_id
-                st.uncertainty_progress.append(answer.progress)
-                self.events.emit(ev.UncertaintyProgress(answer))
-                self._closed.wait(POLL_S)
-                answer = self.api.uncertainty_job(answer.job_id)
+            answer = jobs.follow(
+                answer, UncertaintyJob, lambda j: self.api.uncertainty_job(j.job_id), seen, self._closed
+            )
             if isinstance(answer, UncertaintyJob):
                 st.uncertainty_progress.append(answer.progress)
                 if answer.status != "done" or answer.result is None:
-                    self.events.emit(
-                        ev.UncertaintyFailed(
-                            f"Study {answer.status}" + (f": {answer.message}" if answer.message else "")
-                        )
-                    )
+                    self.events.emit(ev.UncertaintyFailed(jobs.ended("Study", answer)))
                     return
                 answer = answer.result
             with st.lock:

@@ -17,12 +17,14 @@ import csv
 import io
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import plotly.graph_objects as go
 import viser
 
 from frontend.figures import identification as fig
 from frontend.panels import Context
+from frontend.panels.job import JobControls, add_job_controls
 from frontend.quiet import is_quiet, quietly
 from frontend.state import Settings, SettingsError, describe
 from frontend.state import events as ev
@@ -84,7 +86,7 @@ class Upload:
 
 
 @dataclass
-class IdentifyPanel:
+class IdentifyPanel(JobControls):
     gui: viser.GuiApi
     source: viser.GuiDropdownHandle[str]
     upload: viser.GuiUploadButtonHandle
@@ -115,6 +117,7 @@ class IdentifyPanel:
     held_out: Upload = field(default_factory=Upload)
     base_id: str = ""  # the ship whose parameters the boxes list
     ship_id: str | None = None  # the identified ship of the last answer
+    running: ClassVar[str] = "Fitting"
 
     # --- what the user chose ------------------------------------------------------------------------
 
@@ -172,17 +175,8 @@ class IdentifyPanel:
         for box in self.boxes.values():
             box.disabled = bool(self.suggested.value)
 
-    def busy(self, on: bool) -> None:
-        self.run.disabled = on
-        self.cancel.disabled = not on
-        self.progress.visible = on
-        if on:
-            self.progress.value = 0.0
-            self.text.content = "**Fitting…**"
-
     def show_progress(self, job: IdentificationJob) -> None:
-        self.progress.value = 100.0 * job.progress
-        self.text.content = f"**Fitting: {job.progress:.0%} of the usual model runs…**"
+        self.show_fraction(job.progress, f"Fitting: {job.progress:.0%} of the usual model runs")
 
     def show_failure(self, body: str, errors: tuple[tuple[str, str], ...]) -> None:
         """The refusal in the status text, and each field's message beside the upload it is about."""
@@ -268,9 +262,7 @@ def build(
         hydro_folder = gui.add_folder("Hydrodynamic coefficients", expand_by_default=True)
         other_folder = gui.add_folder("Other parameters", expand_by_default=False)
         save_as = gui.add_text("Save as", initial_value="", hint="The identified ship's name (optional).")
-    run = gui.add_button("Identify", icon=viser.Icon.PLAYER_PLAY)
-    cancel = gui.add_button("Cancel", icon=viser.Icon.PLAYER_STOP, disabled=True)
-    progress = gui.add_progress_bar(0.0, animated=True, visible=False, color="orange")
+    run, cancel, progress = add_job_controls(gui, "Identify", viser.Icon.PLAYER_PLAY)
     text = gui.add_markdown("_No identification yet._")
     ship = gui.add_markdown("")
     open_button = gui.add_button("Open in Run tab", icon=viser.Icon.SHIP, disabled=True)

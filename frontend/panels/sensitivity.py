@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import ClassVar
 
 import plotly.graph_objects as go
 import viser
@@ -23,13 +24,14 @@ from frontend.figures.sensitivity import (
     table_markdown,
 )
 from frontend.panels import Context
+from frontend.panels.job import JobControls, add_job_controls
 from frontend.state import Settings, parse_changes, sensitivity_request, what_if, what_if_changes
 from frontend.state import events as ev
 from shared_models.sensitivity import SensitivityJob, SensitivityResponse
 
 
 @dataclass
-class SensitivityPanel:
+class SensitivityPanel(JobControls):
     changes: viser.GuiTextHandle
     test: viser.GuiDropdownHandle[str]
     run: viser.GuiButtonHandle
@@ -39,21 +41,15 @@ class SensitivityPanel:
     plot: viser.GuiPlotlyHandle
     bars: list[viser.GuiButtonGroupHandle]
     loaded: viser.GuiMarkdownHandle  # what the last bar click loaded into the Run tab, and what it changed
+    running: ClassVar[str] = "Running the study"
 
     def selected_test(self) -> str:
         return LABEL_TESTS[self.test.value]
 
-    def busy(self, on: bool) -> None:
-        self.run.disabled = on
-        self.cancel.disabled = not on
-        self.progress.visible = on
-        if on:
-            self.progress.value = 0.0
-            self.text.content = "**Running the study…**"
-
     def show_progress(self, job: SensitivityJob) -> None:
-        self.progress.value = 100.0 * job.progress
-        self.text.content = f"**Running the study: {job.runs_done} of {job.runs} runs ({job.progress:.0%})…**"
+        self.show_fraction(
+            job.progress, f"Running the study: {job.runs_done} of {job.runs} runs ({job.progress:.0%})"
+        )
 
     def show(self, resp: SensitivityResponse, test: str) -> list[tuple[str, list[float]]]:
         """Table, chart and clickable bars for ``test``; returns what each bar row holds."""
@@ -81,11 +77,7 @@ def build(ctx: Context, read: Callable[[], Settings], load: Callable[[Settings],
     )
     changes = gui.add_text("Changes (%)", initial_value="-50, -10, 10, 50")
     test = gui.add_dropdown("Show test", options=tuple(TESTS.values()), initial_value=TESTS["step"])
-    run = gui.add_button("Run study", icon=viser.Icon.CHART_BAR)
-    cancel = gui.add_button("Cancel", icon=viser.Icon.PLAYER_STOP, disabled=True)
-    # orange and striped right under the buttons, with the runs counted in bold below it: the theme's thin
-    # blue bar was hard to see
-    progress = gui.add_progress_bar(0.0, animated=True, visible=False, color="orange")
+    run, cancel, progress = add_job_controls(gui, "Run study", viser.Icon.CHART_BAR)
     text = gui.add_markdown("_No study yet._")
     plot = gui.add_plotly(go.Figure(), aspect=0.9)
     bars = [gui.add_button_group(f"{i + 1}.", options=("–",), visible=False) for i in range(BAR_ROWS)]

@@ -7,12 +7,14 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import ClassVar
 
 import viser
 
 from frontend.figures.uncertainty import manoeuvre_markdown, simulation_markdown
 from frontend.panels import Context
 from frontend.panels.fields import NumberField, refused
+from frontend.panels.job import JobControls, add_job_controls
 from frontend.state import Settings, UncertaintySettings, uncertainty_request
 from frontend.state import events as ev
 from shared_models.uncertainty import MAX_SAMPLES, UncertaintyJob, UncertaintyResponse
@@ -21,7 +23,7 @@ TARGETS = {"The Run tab's run": "run", "The Manoeuvres tab's manoeuvre": "manoeu
 
 
 @dataclass
-class UncertaintyPanel:
+class UncertaintyPanel(JobControls):
     target: viser.GuiDropdownHandle[str]
     percent: NumberField  # typed and checked, never clamped (frontend.panels.fields)
     distribution: viser.GuiDropdownHandle[str]
@@ -31,6 +33,7 @@ class UncertaintyPanel:
     cancel: viser.GuiButtonHandle
     progress: viser.GuiProgressBarHandle
     text: viser.GuiMarkdownHandle
+    running: ClassVar[str] = "Running the study"
 
     def settings(self) -> UncertaintySettings:
         return UncertaintySettings(
@@ -41,18 +44,10 @@ class UncertaintyPanel:
             target="manoeuvre" if TARGETS.get(self.target.value) == "manoeuvre" else "run",
         )
 
-    def busy(self, on: bool) -> None:
-        self.run.disabled = on
-        self.cancel.disabled = not on
-        self.progress.visible = on
-        if on:
-            self.progress.value = 0.0
-            self.text.content = "**Running the study…**"
-
     def show_progress(self, job: UncertaintyJob) -> None:
-        self.progress.value = 100.0 * job.progress
-        self.text.content = (
-            f"**Running the study: {job.samples_done} of {job.samples} samples ({job.progress:.0%})…**"
+        self.show_fraction(
+            job.progress,
+            f"Running the study: {job.samples_done} of {job.samples} samples ({job.progress:.0%})",
         )
 
     def fields(self) -> dict[str, str]:
@@ -84,9 +79,7 @@ def build(
     distribution = gui.add_dropdown("Distribution", options=("normal", "uniform"), initial_value="normal")
     samples = NumberField(gui, "Samples", 100, 1, MAX_SAMPLES, integer=True)
     seed = NumberField(gui, "Seed", 1, 0, None, integer=True)
-    run = gui.add_button("Run uncertainty study", icon=viser.Icon.PLAYER_PLAY)
-    cancel = gui.add_button("Cancel", icon=viser.Icon.PLAYER_STOP, disabled=True)
-    progress = gui.add_progress_bar(0.0, visible=False)
+    run, cancel, progress = add_job_controls(gui, "Run uncertainty study", viser.Icon.PLAYER_PLAY)
     text = gui.add_markdown(
         "_Normal: the spread is one standard deviation; uniform: the half-width. A draw outside a "
         "parameter's admissible range is redrawn, never clipped._"
