@@ -101,8 +101,11 @@ def own_manoeuvres(vessel: Vessel, scales: dict[str, float]) -> dict[str, object
             ]
     for side in ("port", "starboard"):
         tc = runs.turning_circle(setup, side, math.radians(35.0)).turning
-        assert tc is not None and tc.advance is not None and tc.tactical_diameter is not None
-        out[f"turn 35 {side}"] = [round(tc.advance / L, 3), round(tc.tactical_diameter / L, 3)]
+        assert tc is not None
+        # a ship that never turns through 180 deg has no tactical diameter: None
+        out[f"turn 35 {side}"] = [
+            None if x is None else round(x / L, 3) for x in (tc.advance, tc.tactical_diameter)
+        ]
     return out
 
 

@@ -190,6 +190,13 @@ def summary_markdown(resp: IdentificationResponse) -> str:
     if resp.selection is not None:
         chosen = ", ".join(f"`{p}`" for p in resp.selection.parameters)
         text += f"\n\n**Suggested by sensitivity:** {chosen} (why: the folder below the warnings)"
+    biases = [
+        f"{md(r.label)} {r.rudder_bias_deg:+.3f}° ± {r.rudder_bias_std_error_deg or 0.0:.3f}°"
+        for r in resp.fit.records
+        if r.rudder_bias_deg is not None
+    ]
+    if biases:
+        text += "\n\n**Rudder bias** (the model was driven by the rudder less it): " + "; ".join(biases)
     return text
 
 

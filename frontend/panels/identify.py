@@ -96,6 +96,7 @@ class IdentifyPanel(JobControls):
     validation_note: viser.GuiMarkdownHandle
     base: viser.GuiDropdownHandle[str]
     suggested: viser.GuiCheckboxHandle
+    bias: viser.GuiCheckboxHandle
     hydro_folder: viser.GuiFolderHandle
     other_folder: viser.GuiFolderHandle
     save_as: viser.GuiTextHandle
@@ -150,6 +151,7 @@ class IdentifyPanel(JobControls):
             records=[record],
             validation=validation,
             save_as=name[:MAX_NAME_LENGTH] or None,
+            rudder_bias=self.bias.value,
             mode="job",  # a job always: its progress is shown and Cancel works
         )
 
@@ -261,6 +263,12 @@ def build(
         )
         hydro_folder = gui.add_folder("Hydrodynamic coefficients", expand_by_default=True)
         other_folder = gui.add_folder("Other parameters", expand_by_default=False)
+        bias = gui.add_checkbox(
+            "Estimate a rudder bias",
+            initial_value=False,
+            hint="A constant rudder offset per record, fitted too: for a ship that needs some rudder to go "
+            "straight (a propeller's side force) or a rudder sensor that reads off.",
+        )
         save_as = gui.add_text("Save as", initial_value="", hint="The identified ship's name (optional).")
     run, cancel, progress = add_job_controls(gui, "Identify", viser.Icon.PLAYER_PLAY)
     text = gui.add_markdown("_No identification yet._")
@@ -283,6 +291,7 @@ def build(
         validation_note=validation_note,
         base=base,
         suggested=suggested,
+        bias=bias,
         hydro_folder=hydro_folder,
         other_folder=other_folder,
         save_as=save_as,

@@ -197,6 +197,39 @@ def test_an_uploaded_record_with_a_validation_record(session: Session) -> None:
     assert figures.aspect_of(2) < panel.plots[1].aspect
 
 
+def test_a_rudder_bias_is_estimated_when_ticked_and_shown(session: Session) -> None:
+    """A record whose rudder column reads 0.3 deg off the rudder that moved the ship, fitted with
+    "Estimate a rudder bias" ticked: the request asks for it, the answer's bias is the offset, the
+    estimate is the truth's and the summary shows the bias."""
+    from shared_models.simulation import SimulationRequest
+
+    req = SimulationRequest.model_validate(
+        {
+            "vessel": "naval_vessel",
+            "duration_s": 150.0,
+            "rudder": {"kind": "zigzag", "angle_deg": 10.0, "heading_deg": 10.0},
+            "parameter_scale": {"N_|u|r": TRUTH},
+        }
+    )
+    lines = session.worker.api.simulation_file(req, "csv").decode().splitlines()
+    col = lines[0].split(",").index("rudder_deg")
+    shifted = [lines[0]]
+    for line in lines[1:]:
+        cells = line.split(",")
+        cells[col] = repr(float(cells[col]) + 0.3)
+        shifted.append(",".join(cells))
+    panel = session.identify
+    upload(panel.upload, "offset.csv", ("\n".join(shifted) + "\n").encode())
+    panel.bias.value = True
+    identify(session, ["N_|u|r"])
+    resp = session.state.identification
+    assert resp is not None, panel.text.content
+    (record,) = resp.fit.records
+    assert record.rudder_bias_deg == pytest.approx(0.3, abs=0.01)
+    assert resp.estimates["N_|u|r"].scale == pytest.approx(TRUTH, rel=0.01)
+    assert f"{record.rudder_bias_deg:+.3f}°" in panel.text.content and "Rudder bias" in panel.text.content
+
+
 def test_cancel_stops_the_job_with_its_token(session: Session) -> None:
     """A long identification (a 600 s record, the parameters suggested: a sensitivity study of the record
     first, then the fit) cancelled once its job reports progress: the job ends cancelled, nothing is
