@@ -96,7 +96,7 @@ PARTICULARS: tuple[Particular, ...] = (
        "Radius of gyration in yaw about the CG (typically 0.25 L_pp).", POSITIVE,
        Bound(0.5, of=("length_m",))),
     _p("gm_m", "GM", "GM", "m",
-       "Metacentric height (kept in the description; the 3-DOF models have no roll).", POSITIVE, None),
+       "Metacentric height: the MMG model's roll stiffness (the linear model has no roll).", POSITIVE, None),
     _p("speed_m_s", "Service speed", "U_0", "m/s",
        "The regressions' speed and the approach speed (the propeller self-propels at it).", POSITIVE, None),
     _p("rudder_area_m2", "Rudder area", "A_R", "m²", "Profile area of the movable rudder.", POSITIVE,
@@ -133,11 +133,21 @@ PARTICULARS: tuple[Particular, ...] = (
     _p("lateral_area_m2", "Lateral wind area", "A_L", "m²", "Projected area above the waterline, seen from "
        "the side.", POSITIVE, Bound(1.0, of=("length_m", "length_m")), required=False,
        default_text="estimated from L_oa and the freeboard"),
+    _p("roll_period_s", "Roll period", "T_φ", "s", "Natural (undamped) roll period of the MMG model's roll "
+       "DOF: its roll inertia.", POSITIVE, None, required=False,
+       default_text="IMO IS Code 2008: 2 C B/√GM"),
+    _p("roll_damping_ratio", "Roll damping ratio", "ζ_φ", "", "Linear roll damping as a fraction of critical "
+       "(the MMG model's roll DOF).", POSITIVE, Bound(1.0), required=False,
+       default_text="0.05, a typical value"),
+    _p("kg_m", "KG", "KG", "m", "Height of the centre of gravity above the keel: the heights of the hull's "
+       "and rudder's side forces below it.", POSITIVE, Bound(1.0, of=("length_m",)), required=False,
+       default_text="KB + BM − GM, estimated"),
 )  # fmt: skip
 BY_NAME = {p.name: p for p in PARTICULARS}
 SYMBOLS = {p.name: p.symbol for p in PARTICULARS}
 MODELS = {
-    "mmg": "MMG standard method (3 DOF: surge, sway, yaw), every coefficient from published regressions",
+    "mmg": "MMG standard method with roll (4 DOF: surge, sway, roll, yaw), every coefficient from published "
+    "regressions",
     "linear": "Clarke et al. (1983) linear sway-yaw derivatives with a rudder lift (2 DOF, constant speed)",
 }
 # the api-contract's example ship ("Stored vessels"): a 140 m feeder

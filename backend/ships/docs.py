@@ -180,3 +180,32 @@ MMG = (
     ),
     STEERING,
 )
+
+
+MMG4 = (
+    Equation(
+        "MMG with roll: surge, sway, roll and yaw, the origin at midships at the CG's height",
+        (
+            r"(m + m_x) \, \dot{u} - (m + m_y) \, v r - x_G m r^2 = X_H + X_R + X_P",
+            r"(m + m_y) \, \dot{v} + (m + m_x) \, u r + x_G m \, \dot{r} = Y_H + Y_R",
+            r"(I_{xx} + J_{xx}) \, \dot{p} = -z_H Y_H - z_R Y_R - K_p \, p + K_{\mathrm{rest}}(φ)",
+            r"(I_{zG} + x_G^2 m + J_z) \, \dot{r} + x_G m (\dot{v} + u r) = N_H + N_R",
+        ),
+        "Yasukawa & Yoshimura (2015) eqs. (4)-(6); roll after Yasukawa, Sakuno & Yoshimura (2019), "
+        "without their roll-dependent hull forces",
+    ),
+    MMG[1],
+    MMG[2],
+    MMG[3],
+    Equation(
+        "Roll inertia and damping from the natural period and damping ratio",
+        (
+            r"I_{xx} + J_{xx} = ρ g ∇ \, \mathrm{GM} \left(\frac{T_φ}{2π}\right)^2, \quad "
+            r"K_p = 2 ζ_φ \frac{2π}{T_φ} (I_{xx} + J_{xx})",
+        ),
+        "the undamped natural roll period; docs/own-ship.md",
+    ),
+    RESTORING,
+    KINEMATICS_4DOF,
+    STEERING,
+)

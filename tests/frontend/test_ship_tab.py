@@ -99,8 +99,8 @@ def test_every_range_end_is_where_the_backend_puts_it() -> None:
                 assert (theirs is None) == (not ours), (p.name, x, theirs, ours)
                 assert theirs is None or theirs in ours, (p.name, x, theirs, ours)
                 checked += 1
-    # 23 particulars, 38 bounds (14 relative to another particular), 3 points each
-    assert checked == 3 * sum((p.lower is not None) + (p.upper is not None) for p in PARTICULARS) == 114
+    # 26 particulars, 43 bounds (15 relative to another particular), 3 points each
+    assert checked == 3 * sum((p.lower is not None) + (p.upper is not None) for p in PARTICULARS) == 129
 
 
 def test_a_refusal_names_the_range_and_the_other_particular() -> None:

@@ -17,15 +17,22 @@ import numpy as np
 import pytest
 
 from backend.ships import families, integrate, jit, linear_model
-from backend.ships.vessels import VESSELS
+from backend.ships.particulars import Particulars, mmg_definition
+from backend.ships.vessels import VESSELS, Vessel
 from backend.ships.vessels.base import WORK_SIZE
+from shared_models.particulars import EXAMPLE
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
-@pytest.mark.parametrize("vessel_id", sorted(VESSELS))
+def from_particulars() -> Vessel:
+    """A ship from main particulars (family mmg4, which no built-in ship has): the api-contract's feeder."""
+    return Vessel.from_definition(mmg_definition(Particulars(**EXAMPLE), "feeder")[0])
+
+
+@pytest.mark.parametrize("vessel_id", [*sorted(VESSELS), "from particulars"])
 def test_every_family_calls_its_own_right_hand_side(vessel_id: str) -> None:
-    vessel = VESSELS[vessel_id]
+    vessel = VESSELS[vessel_id] if vessel_id in VESSELS else from_particulars()
     for v in (vessel, linear_model.linear_twin(vessel)):
         built = v.build(dict(v.table.published), vessel.nominal_speed)
         x = built.x0 + np.linspace(0.01, 0.02, built.x0.size)  # off the equilibrium
@@ -38,7 +45,8 @@ def test_every_family_calls_its_own_right_hand_side(vessel_id: str) -> None:
 
 def test_the_families_are_distinct_and_an_unknown_rhs_is_refused() -> None:
     assert sorted(families.FAMILIES.values()) == list(range(len(families.FAMILIES)))
-    assert {v.rhs for v in VESSELS.values()} | {linear_model.linear_rhs} == set(families.FAMILIES)
+    vessels = [*VESSELS.values(), from_particulars()]
+    assert {v.rhs for v in vessels} | {linear_model.linear_rhs} == set(families.FAMILIES)
     with pytest.raises(ValueError, match="not a vessel family"):
         integrate.kernels(lambda *args: None)
 

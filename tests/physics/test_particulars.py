@@ -76,6 +76,11 @@ SON_NOMOTO = dict(
 )
 
 
+# the roll DOF's inputs, given (no default taken): KVLCC2's KG (SIMMAN 2008's particulars: 18.6 m above the
+# keel); a roll period and damping ratio of RudderLab's choice, only so that no warning is due
+ROLL_GIVEN = {"kg_m": 18.6, "roll_period_s": 15.0, "roll_damping_ratio": 0.05}
+
+
 @pytest.fixture(scope="module")
 def kvlcc2_regression() -> tuple[VesselDefinition, list[str]]:
     return mmg_definition(Particulars(**KVLCC2), "KVLCC2 from particulars")
@@ -121,7 +126,7 @@ def test_a_particular_outside_a_regression_range_is_a_warning_naming_it() -> Non
     assert any(w.startswith("trim: Kijima et al. (1990)") for w in warnings)
     # KVLCC2 is fuller than Y&M's database (C_b 0.51-0.65, their p. 9)
     windage = {"depth_m": 30.0, "frontal_area_m2": 1330.0, "lateral_area_m2": 3870.0}  # nothing estimated
-    (warning,) = mmg_definition(Particulars(**KVLCC2, **windage), "k")[1]
+    (warning,) = mmg_definition(Particulars(**KVLCC2, **windage, **ROLL_GIVEN), "k")[1]
     assert warning.startswith("C_b 0.81 not in [0.51, 0.65]") and "Yoshimura & Masumoto (2012)" in warning
     inside = {"length_m": 150.0, "beam_m": 25.0, "draught_m": 8.5, "block_coefficient": 0.62, "lcg_m": -1.0}
     inside |= {
@@ -130,7 +135,7 @@ def test_a_particular_outside_a_regression_range_is_a_warning_naming_it() -> Non
         "rudder_height_m": 7.0,
         "propeller_diameter_m": 6.0,
     }
-    inside |= {"depth_m": 12.0, "frontal_area_m2": 420.0, "lateral_area_m2": 1900.0}
+    inside |= {"depth_m": 12.0, "frontal_area_m2": 420.0, "lateral_area_m2": 1900.0, **ROLL_GIVEN}
     assert mmg_definition(Particulars(**{**KVLCC2, **inside, "rudder_area_m2": 25.0}), "feeder")[1] == []
 
 

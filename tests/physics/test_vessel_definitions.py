@@ -84,8 +84,9 @@ def test_a_definition_without_windage_takes_no_loads() -> None:
 
 
 def test_every_built_in_family_is_used_and_a_new_ship_of_one_compiles_nothing() -> None:
-    # sway_yaw has no built-in ship: its ships come from particulars (test_particulars.py runs them)
-    assert {v.family for v in VESSELS.values()} == set(REGISTRY) - {"sway_yaw"}
+    # sway_yaw and mmg4 have no built-in ship: their ships come from particulars (test_particulars.py and
+    # test_mmg4.py run them)
+    assert {v.family for v in VESSELS.values()} == set(REGISTRY) - {"sway_yaw", "mmg4"}
     data = VESSELS["naval_vessel"].definition.to_json()  # type: ignore[union-attr]
     data["id"], data["name"] = "my_patrol_boat", "A patrol boat"
     by_name = {p["name"]: p for p in data["parameters"]}

@@ -112,7 +112,7 @@ def stored_detail(v: Vessel, warnings: list[str]) -> StoredVessel:
     assert v.definition is not None
     return StoredVessel(
         **vessel_detail(v).model_dump(),
-        model="linear" if v.family == "sway_yaw" else v.family,
+        model={"sway_yaw": "linear", "mmg4": "mmg"}.get(v.family, v.family),  # the API's model names
         warnings=warnings,
         definition=v.definition.to_json(),
     )

@@ -2,8 +2,9 @@
 
 A family (:class:`~backend.ships.families.base.Family`, one module here each) is the code of a kind of ship
 model: ``rpmm4`` (Perez & Blanke 4-DOF: both P&B ships), ``son_nomoto``, ``mariner``, ``nomoto`` (Table
-7.1's cargo ship and tanker), ``mmg`` (both KVLCC2 scales), ``sway_yaw`` (ships from main particulars,
-Clarke's linear model: it runs the ``linear`` branch); ``linear`` is the right-hand side of every linear
+7.1's cargo ship and tanker), ``mmg`` (both KVLCC2 scales), ``mmg4`` (the MMG with roll, 4 DOF: ships
+from main particulars with ``"model": "mmg"``), ``sway_yaw`` (ships from main particulars, Clarke's linear
+model: it runs the ``linear`` branch); ``linear`` is the right-hand side of every linear
 twin (``linear_model.py``) and has no definitions of its own. A vessel is data: a family's name, its options
 and a parameter table (``backend/ships/vessels/``).
 
@@ -26,14 +27,14 @@ import numpy as np
 
 from backend.ships.dynamics import pb4_rhs
 from backend.ships.errors import DefinitionError
-from backend.ships.families import mariner, mmg, nomoto, rpmm4, son_nomoto, sway_yaw
+from backend.ships.families import mariner, mmg, mmg4, nomoto, rpmm4, son_nomoto, sway_yaw
 from backend.ships.families.base import Family
 from backend.ships.families.linear import linear_rhs
 from backend.ships.jit import compiled
 
 __all__ = ["FAMILIES", "REGISTRY", "Family", "family_of", "family_rhs", "get_family"]
 
-PB4, SON_NOMOTO, MARINER, NOMOTO, LINEAR, MMG = range(6)
+PB4, SON_NOMOTO, MARINER, NOMOTO, LINEAR, MMG, MMG4 = range(7)
 
 FAMILIES: dict[Callable[..., Any], int] = {
     pb4_rhs: PB4,
@@ -42,11 +43,20 @@ FAMILIES: dict[Callable[..., Any], int] = {
     nomoto.rhs: NOMOTO,
     linear_rhs: LINEAR,
     mmg.rhs: MMG,
+    mmg4.rhs: MMG4,
 }
 
 REGISTRY: dict[str, Family] = {
     f.name: f
-    for f in (rpmm4.FAMILY, son_nomoto.FAMILY, mariner.FAMILY, nomoto.FAMILY, mmg.FAMILY, sway_yaw.FAMILY)
+    for f in (
+        rpmm4.FAMILY,
+        son_nomoto.FAMILY,
+        mariner.FAMILY,
+        nomoto.FAMILY,
+        mmg.FAMILY,
+        mmg4.FAMILY,
+        sway_yaw.FAMILY,
+    )
 }
 
 
@@ -89,5 +99,7 @@ def family_rhs(
         linear_rhs(x, delta, P, S, dx, work)
     elif family == MMG:
         mmg.rhs(x, delta, P, S, dx, work)
+    elif family == MMG4:
+        mmg4.rhs(x, delta, P, S, dx, work)
     else:
         raise ValueError("unknown vessel family")

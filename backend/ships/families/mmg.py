@@ -150,9 +150,13 @@ def build(values: Values, approach_speed: float) -> Built:
 
 
 @compiled(nogil=True)
-def forces(x: np.ndarray, delta: float, P: np.ndarray) -> tuple[float, float, float]:
-    """(X, Y, N) (N, N m) of hull, propeller and rudder at state ``x`` and RudderLab rudder ``delta``."""
-    u, v, r = x[0], x[1], x[2]
+def components(
+    u: float, v: float, r: float, delta: float, P: np.ndarray
+) -> tuple[float, float, float, float]:
+    """(X, Y_H, Y_R, N) (N, N m): the surge force and yaw moment of hull, propeller and rudder, and the side
+    force split into the hull's Y_H and the rudder's Y_R = -(1 + a_H) F_N cos(delta_MMG) (a family with roll
+    puts them at their own heights, ``mmg4``), at u, v, r and RudderLab rudder ``delta``; ``P`` in this
+    module's layout."""
     L = P[LENGTH]
     U = math.sqrt(u * u + v * v)
     beta = math.asin(-v / U)
@@ -173,9 +177,18 @@ def forces(x: np.ndarray, delta: float, P: np.ndarray) -> tuple[float, float, fl
     s, c = math.sin(dm), math.cos(dm)
     a_h = P[RUD + 9]
     X = P[Q_X] * qu * xh + xp - (1.0 - P[RUD + 8]) * fn * s
-    Y = P[Q_X] * qu * yh - (1.0 + a_h) * fn * c
+    y_h = P[Q_X] * qu * yh
+    y_r = -(1.0 + a_h) * fn * c
     N = P[Q_N] * qu * nh - (P[RUD + 10] + a_h * P[RUD + 11]) * fn * c
-    return X, Y, N
+    return X, y_h, y_r, N
+
+
+@compiled(nogil=True)
+def forces(x: np.ndarray, delta: float, P: np.ndarray) -> tuple[float, float, float]:
+    """(X, Y, N) (N, N m) of hull, propeller and rudder at state ``x`` and RudderLab rudder ``delta``
+    (Y = Y_H + Y_R: equal, bit for bit, to the sum written as one expression)."""
+    X, y_h, y_r, N = components(x[0], x[1], x[2], delta, P)
+    return X, y_h + y_r, N
 
 
 @compiled(nogil=True, error_model="numpy")
@@ -195,18 +208,11 @@ def rhs(x: np.ndarray, delta: float, P: np.ndarray, S: np.ndarray, dx: np.ndarra
     dx[5] = u * math.sin(psi) + v * math.cos(psi)
 
 
-def analytic(values: Values, speed: float) -> tuple[np.ndarray, np.ndarray]:
-    """The equations linearised by hand about straight running at ``speed``, in z = [v, r, psi].
-
-    Straight ahead the wake's correction has zero slope (exp(-4 beta_P^2)), so u_R keeps its straight-running
-    value u_R0 to first order; v_R = -gamma (v + l'_R L r) and F_N = q_R (u_R0^2 delta_MMG - u_R0 v_R),
-    q_R = 1/2 rho A_R f_alpha. gamma_R is not differentiable at beta_R = 0 (gamma_R- on one side, gamma_R+ on
-    the other); this takes their mean, the slope a central difference sees. With the hull's Y'_v, Y'_r,
-    N'_v, N'_r and the Coriolis terms -(m + m_x) U r, -x_G m U r:
-
-        [m + m_y, x_G m; x_G m, I_zG + x_G^2 m + J_z] [v_dot; r_dot]
-            = [Y_v Y_r; N_v N_r] [v; r] + [Y_d; N_d] delta
-    """
+def linear_terms(values: Values, speed: float) -> dict[str, float]:
+    """The force derivatives of :func:`analytic` about straight running at ``speed`` (N, N m per m/s, rad/s,
+    rad), kept apart by where they act: the hull's side force ``yh_v``, ``yh_r``; the rudder's ``yr_v``,
+    ``yr_r``, ``yr_d`` (Y_R = -(1 + a_H) F_N cos(delta_MMG)); the yaw moments of both, ``n_v``, ``n_r``,
+    ``n_d``; the Coriolis terms ``c_y`` = -(m + m_x) U, ``c_n`` = -x_G m U (per r)."""
     L, d, rho, U = values["L_pp"], values["T"], values["rho"], speed
     q2 = 0.5 * rho * L * L * d
     m, xg = values["m"], values["x_G"]
@@ -223,18 +229,42 @@ def analytic(values: Values, speed: float) -> tuple[np.ndarray, np.ndarray]:
     side = q_r * u_r0 * gamma  # dF_N/dv; dF_N/dr = side l'_R L
     l_r = values["l_R"] * L
     hull = 0.5 * rho * L * d * U
-    y_v = hull * values["Y_v"] - lever_y * side
-    y_r = hull * L * values["Y_r"] - lever_y * side * l_r - (m + values["m_x"] * q2) * U
-    n_v = hull * L * values["N_v"] - lever_n * side
-    n_r = hull * L * L * values["N_r"] - lever_n * side * l_r - xg * m * U
-    y_d, n_d = lever_y * q_r * u_r0 * u_r0, lever_n * q_r * u_r0 * u_r0  # delta_MMG = -delta
+    return {
+        "yh_v": hull * values["Y_v"],
+        "yh_r": hull * L * values["Y_r"],
+        "yr_v": -lever_y * side,
+        "yr_r": -lever_y * side * l_r,
+        "yr_d": lever_y * q_r * u_r0 * u_r0,  # delta_MMG = -delta
+        "n_v": hull * L * values["N_v"] - lever_n * side,
+        "n_r": hull * L * L * values["N_r"] - lever_n * side * l_r,
+        "n_d": lever_n * q_r * u_r0 * u_r0,
+        "c_y": -(m + values["m_x"] * q2) * U,
+        "c_n": -xg * m * U,
+    }
+
+
+def analytic(values: Values, speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """The equations linearised by hand about straight running at ``speed``, in z = [v, r, psi].
+
+    Straight ahead the wake's correction has zero slope (exp(-4 beta_P^2)), so u_R keeps its straight-running
+    value u_R0 to first order; v_R = -gamma (v + l'_R L r) and F_N = q_R (u_R0^2 delta_MMG - u_R0 v_R),
+    q_R = 1/2 rho A_R f_alpha. gamma_R is not differentiable at beta_R = 0 (gamma_R- on one side, gamma_R+ on
+    the other); this takes their mean, the slope a central difference sees. With the hull's Y'_v, Y'_r,
+    N'_v, N'_r and the Coriolis terms -(m + m_x) U r, -x_G m U r (:func:`linear_terms`):
+
+        [m + m_y, x_G m; x_G m, I_zG + x_G^2 m + J_z] [v_dot; r_dot]
+            = [Y_v Y_r; N_v N_r] [v; r] + [Y_d; N_d] delta
+    """
+    t = linear_terms(values, speed)
+    y_v = t["yh_v"] + t["yr_v"]
+    y_r = t["yh_r"] + t["yr_r"] + t["c_y"]
     M = mass_matrix(values)[1:, 1:]
     Minv = np.linalg.inv(M)
     A = np.zeros((3, 3))
-    A[:2, :2] = Minv @ np.array([[y_v, y_r], [n_v, n_r]])
+    A[:2, :2] = Minv @ np.array([[y_v, y_r], [t["n_v"], t["n_r"] + t["c_n"]]])
     A[2, 1] = 1.0
     B = np.zeros(3)
-    B[:2] = Minv @ np.array([y_d, n_d])
+    B[:2] = Minv @ np.array([t["yr_d"], t["n_d"]])
     return A, B
 
 

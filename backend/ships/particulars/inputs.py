@@ -8,7 +8,9 @@ self-propulsion's), ``rudder_area_m2`` (movable part), ``rudder_height_m`` (span
 propeller), ``trim_m`` (aft minus fore draught, > 0 by the stern), ``rudder_aspect_ratio`` (effective;
 default span^2 / area), ``water_density_kg_m3``, ``rudder_rate_deg_s``, ``max_rudder_deg``,
 ``rudder_time_constant_s``; for the wind loads (``windage.py``): ``depth_m`` (moulded depth),
-``frontal_area_m2`` and ``lateral_area_m2`` (projected areas above the waterline).
+``frontal_area_m2`` and ``lateral_area_m2`` (projected areas above the waterline); for the roll DOF of
+the MMG model (``regressions.roll``): ``roll_period_s`` (the natural roll period), ``roll_damping_ratio``
+(fraction of critical) and ``kg_m`` (the CG's height above the keel).
 
 A value outside physical sense (a size that is not positive, C_b outside (0, 1), a beam larger than the
 length, a propeller larger than the draught, ...) raises :class:`~backend.ships.errors.DefinitionError`
@@ -59,6 +61,9 @@ class Particulars:
     depth_m: float | None = None
     frontal_area_m2: float | None = None
     lateral_area_m2: float | None = None
+    roll_period_s: float | None = None
+    roll_damping_ratio: float | None = None
+    kg_m: float | None = None
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -173,6 +178,18 @@ def _check(p: Particulars) -> None:
         checks.append(("frontal_area_m2", 0.0 < p.frontal_area_m2 < L * B, f"in (0, L B = {L * B:g}) m^2"))
     if p.lateral_area_m2 is not None:
         checks.append(("lateral_area_m2", 0.0 < p.lateral_area_m2 < L * L, f"in (0, L^2 = {L * L:g}) m^2"))
+    if p.roll_period_s is not None:
+        checks.append(("roll_period_s", p.roll_period_s > 0.0, "> 0 s (the natural roll period)"))
+    if p.roll_damping_ratio is not None:
+        checks.append(
+            (
+                "roll_damping_ratio",
+                0.0 < p.roll_damping_ratio < 1.0,
+                "in (0, 1) (a fraction of critical damping: an underdamped roll)",
+            )
+        )
+    if p.kg_m is not None:
+        checks.append(("kg_m", 0.0 < p.kg_m < L, f"in (0, length_m = {L:g}) m above the keel"))
     for name, ok, allowed in checks:
         if not ok:
             _refuse(name, getattr(p, name), allowed)

@@ -1,10 +1,17 @@
-"""A ship from its main particulars as an MMG definition (family ``mmg``, the KVLCC2 code path).
+"""A ship from its main particulars as an MMG definition with roll (family ``mmg4``, the KVLCC2 code path
+with a roll DOF).
 
 :func:`mmg_definition` gives a :class:`~backend.ships.vessels.definition.VesselDefinition` of family
-``mmg`` with the built-in ``kvlcc2``'s parameter names, symbols, units and admissible ranges (its JSON is the
-template), every value from the particulars or a regression of :mod:`backend.ships.particulars.regressions`
-with its source, and ``n_P = 0``: the family runs the propeller at the self-propulsion point of the approach
-speed (the speed at the service speed is in the notes). 3 DOF: GM is kept in the description only (no roll).
+``mmg4`` with the built-in ``kvlcc2``'s parameter names, symbols, units and admissible ranges (its JSON is the
+template) followed by the roll parameters (:data:`ROLL_PARAMETERS`), every value from the particulars or a
+regression of :mod:`backend.ships.particulars.regressions` with its source, and ``n_P = 0``: the family runs
+the propeller at the self-propulsion point of the approach speed (the speed at the service speed is in the
+notes).
+
+Always ``mmg4``: GM is a required particular, and the roll period, damping and KG have documented defaults
+(each taken with a warning naming it), so the data allow a roll DOF for every such ship. The roll inertia,
+the damping moment and the heights of the side forces are derived parameters (formulas of the others): a
+change of KG, T_roll or zeta_roll in a table moves them with it.
 """
 
 from __future__ import annotations
@@ -16,7 +23,9 @@ import math
 
 from backend.ships.errors import DefinitionError, ModelError
 from backend.ships.families import mmg as mmg_family
-from backend.ships.params import Parameter
+from backend.ships.families import mmg4
+from backend.ships.formula import Formula
+from backend.ships.params import ANY, NON_NEGATIVE, POSITIVE, Parameter, Range
 from backend.ships.particulars import regressions as reg
 from backend.ships.particulars.inputs import Particulars
 from backend.ships.particulars.windage import windage_of
@@ -26,10 +35,52 @@ from backend.ships.vessels.definition import VesselDefinition, parameter_from_js
 __all__ = ["mmg_definition"]
 
 GIVEN = "given: particulars.{}"
+ROLL_COUPLING = (
+    "Yasukawa, Sakuno & Yoshimura (2019), Practical maneuvering simulation method of ships considering the "
+    "roll-coupling effect, J. Mar. Sci. Technol. 24, 1280-1296 (the roll equation; its roll-dependent hull "
+    "forces are not used)"
+)
 BEAM_UNUSED = (
     "used by the 3D hull, not by the dynamics: the regressions read it when the definition was made (make "
     "a new definition to change it)"
 )
+
+
+# name, symbol, unit, group, admissible range, formula (None: a value of regressions.roll)
+ROLL_PARAMETERS: tuple[tuple[str, str, str, str, Range, str | None], ...] = (
+    ("g", "g", "m/s^2", "particulars", POSITIVE, None),
+    ("GM", "GM", "m", "particulars", POSITIVE, None),
+    ("KG", "KG", "m", "particulars", POSITIVE, None),
+    ("BM", "BM", "m", "particulars", NON_NEGATIVE, None),
+    ("T_roll", "T_φ", "s", "particulars", POSITIVE, None),
+    ("zeta_roll", "ζ_φ", "1", "hydrodynamic", Range(0.0, 1.0, lo_open=True, hi_open=True), None),
+    ("I_xx", "I_xx + J_xx", "kg m^2", "mass", POSITIVE, "m * g * GM * (T_roll / (2 * pi)) ** 2"),
+    ("K_p", "K_p", "N m s", "hydrodynamic", NON_NEGATIVE, "4 * pi * zeta_roll * I_xx / T_roll"),
+    ("z_H", "z_H", "m", "hydrodynamic", ANY, "KG - T / 2"),
+    ("z_R", "z_R", "m", "rudder", ANY, "KG - H_R / 2"),
+)
+DERIVED_TEXT = {
+    "I_xx": (
+        "Roll inertia about the CG with the added inertia, from the natural period: (I_xx + J_xx) = m g GM "
+        "(T_roll / 2 pi)^2 (the undamped period of (I_xx + J_xx) phi_dot_dot + m g GM phi = 0).",
+        "RudderLab: the definition of the natural roll period",
+    ),
+    "K_p": (
+        "Linear roll damping moment per roll rate: 2 zeta (2 pi / T_roll) (I_xx + J_xx), zeta of critical.",
+        "RudderLab: the definition of the damping ratio",
+    ),
+    "z_H": (
+        "Depth of the hull's side force below the CG (> 0 below): KG - d/2, the lateral-resistance centre "
+        "at half the draught (Yasukawa et al. 2019 measure it; this is the estimate without tests).",
+        "estimate: the centre of the underwater lateral area of a wall-sided hull (d/2 below the waterline)",
+    ),
+    "z_R": (
+        "Depth of the rudder's side force below the CG: KG - H_R/2, the centre of a rudder whose lower edge "
+        "is at the keel line (its span H_R measured up from the keel).",
+        "geometry: the rudder's centre of area, lower edge at the keel (no regression)",
+    ),
+}
+assert tuple(r[0] for r in ROLL_PARAMETERS) == mmg4.ROLL_NAMES
 
 
 @functools.cache
@@ -104,26 +155,57 @@ def mmg_definition(
                 t, value=float(e.value), description=e.description, source=e.source, unused=unused
             )
         )
+    roll, roll_warnings = reg.roll(p)
+    for pname, symbol, unit, group, admissible, formula in ROLL_PARAMETERS:
+        if formula is None:
+            e = roll[pname]
+            params.append(
+                Parameter(
+                    pname, symbol, float(e.value), unit, e.description, e.source, group, None, admissible
+                )
+            )
+        else:
+            text, source = DERIVED_TEXT[pname]
+            params.append(
+                Parameter(pname, symbol, math.nan, unit, text, source, group, Formula(formula), admissible)
+            )
     windage, windage_warnings = windage_of(p)
-    warnings = [*reg.range_warnings(p, p.speed_m_s), *windage_warnings]
+    # the wind's roll moment is about the origin, which the family puts at the CG's height
+    windage = {**windage, "origin_below_waterline": p.draught_m - roll["KG"].value}
+    warnings = [*reg.range_warnings(p, p.speed_m_s), *windage_warnings, *roll_warnings]
     definition = VesselDefinition(
         id=vessel_id,
         name=name,
-        family="mmg",
+        family="mmg4",
         parameters=tuple(params),
         description=(
             f"{name}: L_pp {p.length_m:g} m, B {p.beam_m:g} m, d {p.draught_m:g} m, C_b "
             f"{p.block_coefficient:g}, GM {p.gm_m:g} m, service speed {p.speed_m_s:g} m/s; the MMG standard "
-            "method (Yasukawa & Yoshimura 2015) with every coefficient from a published regression on these "
-            "main particulars (docs/own-ship.md)."
+            "method (Yasukawa & Yoshimura 2015) with a roll DOF (after Yasukawa, Sakuno & Yoshimura 2019), "
+            "every coefficient from a published regression on these main particulars (docs/own-ship.md)."
         ),
         source="RudderLab from main particulars: Yoshimura & Masumoto (2012), Kijima et al. (1990), "
         "Clarke et al. (1983), Holtrop & Mennen (1982), Wageningen B-series",
-        references=(reg.KIJIMA, reg.YM, reg.CLARKE, reg.SODING, reg.HOLTROP, reg.TAYLOR, reg.FUJII, reg.ITTC),
+        references=(
+            reg.KIJIMA,
+            reg.YM,
+            reg.CLARKE,
+            reg.SODING,
+            reg.HOLTROP,
+            reg.TAYLOR,
+            reg.FUJII,
+            reg.ITTC,
+            ROLL_COUPLING,
+            reg.IMO_ROLL,
+            reg.MORRISH,
+            reg.SCHNEEKLUTH_CWP,
+        ),
         hull_style=hull_style(p.block_coefficient),
         windage=windage,
         notes=(
-            "MMG standard method (Yasukawa & Yoshimura 2015), 3 DOF: no roll (GM is not used).",
+            "MMG standard method (Yasukawa & Yoshimura 2015) with roll, 4 DOF: the heel moments of the "
+            "hull's and the rudder's side forces at their estimated heights, linear roll damping, GM "
+            "restoring; no roll-dependent hull forces (docs/own-ship.md, 'The roll DOF').",
             "Coefficients from regressions on main particulars, not from tests: docs/own-ship.md.",
             "n_P = 0 runs the propeller at the self-propulsion point of the approach speed.",
             "Positive rudder turns to port (RudderLab's convention).",

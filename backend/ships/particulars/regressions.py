@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from backend.ships.errors import DefinitionError
 from backend.ships.particulars import bseries
 from backend.ships.particulars.inputs import Particulars
 
@@ -277,3 +278,98 @@ def range_warnings(p: Particulars, speed: float) -> list[str]:
             "nonlinear derivatives are the even-keel regressions"
         )
     return out
+
+
+IMO_ROLL = (
+    "IMO International Code on Intact Stability (IS Code 2008), Part A 2.3.4, weather criterion: "
+    "T = 2 C B / sqrt(GM), C = 0.373 + 0.023 B/d - 0.043 L_wl/100 (L_wl taken as L_pp)"
+)
+MORRISH = "Morrish's (Normand's) formula KB = d (5/6 - nabla / (3 A_WP)), with A_WP = C_WP L B"
+SCHNEEKLUTH_CWP = "C_WP = (1 + 2 C_b)/3, Schneekluth & Bertram (1998), Ship Design for Efficiency and Economy"
+SCHNEEKLUTH_CI = (
+    "BM = I_T / nabla, I_T = C_I L B^3 with C_I = 0.1216 C_WP - 0.0410, an approximation of the transverse "
+    "waterplane inertia as Schneekluth & Bertram (1998) quote it"
+)
+TYPICAL_ROLL_DAMPING = 0.05
+G = 9.81
+
+
+def roll(p: Particulars) -> tuple[dict[str, Estimate], list[str]]:
+    """The roll DOF's inputs (family ``mmg4``): GM (given), the waterplane's KB and BM, KG (given, else
+    KB + BM - GM), the natural roll period (given, else the IMO weather criterion's) and the damping ratio
+    (given, else a typical value), and the warnings naming each default taken."""
+    L, B, d, cb = p.length_m, p.beam_m, p.draught_m, p.block_coefficient
+    c_wp = (1.0 + 2.0 * cb) / 3.0
+    kb = d * (5.0 / 6.0 - cb / (3.0 * c_wp))
+    c_i = 0.1216 * c_wp - 0.0410
+    bm = c_i * L * B**3 / p.volume
+    out = {
+        "g": Estimate(G, "Gravitational acceleration.", "standard value"),
+        "GM": Estimate(
+            p.gm_m,
+            "Transverse metacentric height: the roll stiffness rho g nabla GM.",
+            "given: particulars.gm_m",
+        ),
+        "BM": Estimate(
+            bm,
+            "Transverse metacentric radius (the wall-sided restoring term (BM/2) tan^2 phi): C_I L B^3 / "
+            f"nabla, C_I = 0.1216 C_WP - 0.0410 = {c_i:.4f}, C_WP = (1 + 2 C_b)/3 = {c_wp:.4f}.",
+            f"{SCHNEEKLUTH_CI}; {SCHNEEKLUTH_CWP}",
+        ),
+    }
+    warnings: list[str] = []
+    if p.kg_m is not None:
+        out["KG"] = Estimate(p.kg_m, "Height of the CG above the keel.", "given: particulars.kg_m")
+    else:
+        kg = kb + bm - p.gm_m
+        out["KG"] = Estimate(
+            kg,
+            f"Height of the CG above the keel: KB + BM - GM with KB = {kb:.4g} m, BM = {bm:.4g} m (estimated "
+            "waterplane) and the given GM.",
+            f"{MORRISH}; {SCHNEEKLUTH_CWP}; {SCHNEEKLUTH_CI}",
+        )
+        warnings.append(
+            f"kg_m not given: KG = KB + BM - GM = {kg:.3g} m from an estimated waterplane (Morrish's KB, "
+            "Schneekluth & Bertram's C_WP and C_I); it sets the heights of the side forces below the CG"
+        )
+        if kg <= 0.0:
+            raise DefinitionError(
+                f"particulars.gm_m {p.gm_m:g} m exceeds the estimated KM = KB + BM = {kb + bm:.3g} m: KG = "
+                f"{kg:.3g} m would not be above the keel (give kg_m)",
+                "particulars.gm_m",
+            )
+    if p.roll_period_s is not None:
+        out["T_roll"] = Estimate(
+            p.roll_period_s, "Natural (undamped) roll period.", "given: particulars.roll_period_s"
+        )
+    else:
+        c = 0.373 + 0.023 * B / d - 0.043 * L / 100.0
+        t = 2.0 * c * B / math.sqrt(p.gm_m)
+        out["T_roll"] = Estimate(
+            t,
+            f"Natural roll period: 2 C B / sqrt(GM), C = 0.373 + 0.023 B/d - 0.043 L/100 = {c:.4f}.",
+            IMO_ROLL,
+        )
+        warnings.append(
+            f"roll_period_s not given: T = {t:.3g} s from the IMO IS Code 2008 weather criterion's formula "
+            "(an estimate for the roll inertia)"
+        )
+    if p.roll_damping_ratio is not None:
+        out["zeta_roll"] = Estimate(
+            p.roll_damping_ratio,
+            "Linear roll damping, a fraction of critical.",
+            "given: particulars.roll_damping_ratio",
+        )
+    else:
+        out["zeta_roll"] = Estimate(
+            TYPICAL_ROLL_DAMPING,
+            "Linear roll damping, a fraction of critical: a typical value for a merchant hull with bilge "
+            "keels at small heel, not an estimate for this hull.",
+            "RudderLab: a typical value (no published simplified method is implemented: docs/own-ship.md)",
+        )
+        warnings.append(
+            f"roll_damping_ratio not given: {TYPICAL_ROLL_DAMPING:g} of critical, a typical value, not an "
+            "estimate for this hull (the simplified Ikeda method needs bilge keels, midship coefficient and "
+            "a roll amplitude, which the particulars do not have)"
+        )
+    return out, warnings
