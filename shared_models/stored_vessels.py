@@ -59,7 +59,9 @@ class ParticularsVessel(Schema):
     from_: Literal["particulars"] = Field(alias="from", description="'particulars': main particulars given.")
     name: str = Field(min_length=1, max_length=MAX_VESSEL_NAME, description="The ship's name.")
     model: Literal["mmg", "linear"] = Field(
-        "mmg", description="'mmg': the 3-DOF MMG standard method; 'linear': Clarke et al. (1983)."
+        "mmg",
+        description="'mmg': the MMG standard method with roll (4 DOF, family mmg4); 'linear': Clarke et al. "
+        "(1983).",
     )
     particulars: dict[ParameterName, Finite | int] = Field(
         max_length=64,

@@ -219,7 +219,12 @@ def test_from_particulars_is_stored_and_runs(api: TestClient) -> None:
         },
     }
     ship = post(api, body)
-    assert ship["model"] == ship["family"] == "mmg" and run(api, ship["id"])["status"] == "ok"
+    # the MMG model from particulars has the roll DOF (family mmg4); its API model name stays "mmg"
+    assert ship["model"] == "mmg" and ship["family"] == "mmg4" and ship["dof"] == 4
+    answer = run(api, ship["id"])
+    assert answer["status"] == "ok" and max(abs(h) for h in answer["series"]["heel_deg"]) > 0.0
+    for name in ("kg_m", "roll_period_s", "roll_damping_ratio"):  # each default is said
+        assert any(w.startswith(f"{name} not given") for w in ship["warnings"]), name
     assert all(p["source"] for p in ship["parameters"])  # every coefficient with its source
     assert post(api, body, status=200)["id"] == ship["id"]
     linear = post(api, {**body, "model": "linear"})
@@ -248,6 +253,22 @@ def test_from_particulars_is_stored_and_runs(api: TestClient) -> None:
         {**body, "particulars": {**body["particulars"], "block_coefficient": 1.2}},
         "particulars.block_coefficient",
     )
+    # the roll particulars out of range: each refusal names the field and what is allowed
+    for name, value, allowed in (
+        ("roll_damping_ratio", 1.0, "in (0, 1)"),
+        ("roll_damping_ratio", 0.0, "in (0, 1)"),
+        ("roll_period_s", 0.0, "> 0 s"),
+        ("kg_m", -1.0, "in (0, length_m = 140) m"),
+        ("kg_m", 140.0, "in (0, length_m = 140) m"),
+    ):
+        message = refused(
+            api, {**body, "particulars": {**body["particulars"], name: value}}, f"particulars.{name}"
+        )
+        assert allowed in message, message
+    given = post(api, {**body, "particulars": {**body["particulars"], "kg_m": 8.0, "roll_period_s": 12.0}})
+    table = {p["name"]: p for p in given["parameters"]}
+    assert table["KG"]["value"] == 8.0 and table["T_roll"]["value"] == 12.0
+    assert table["KG"]["source"] == "given: particulars.kg_m" and table["z_H"]["value"] == 8.0 - 4.0
 
 
 def test_deleting_needs_the_creators_token_or_the_admins(api: TestClient) -> None:

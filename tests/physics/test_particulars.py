@@ -17,7 +17,7 @@ import pytest
 from backend.ships import integrate, simulate
 from backend.ships.commands import Step
 from backend.ships.errors import DefinitionError
-from backend.ships.families import FAMILIES, family_of, sway_yaw
+from backend.ships.families import FAMILIES, MMG4, family_of, sway_yaw
 from backend.ships.linearize import numeric
 from backend.ships.manoeuvres import registry, runs
 from backend.ships.particulars import (
@@ -217,6 +217,16 @@ def test_the_definition_round_trips_through_json_and_runs_bit_identically(
         assert (integrate.run.signatures, integrate.run_batch.signatures) == compiled
         assert all(np.array_equal(ra.series[k], rb.series[k]) for k in ra.series)
         assert ra.series["psi"][-1] < -0.1  # delta > 0 turns to port: the heading falls (SNAME axes)
+    # the MMG ships from particulars are of the 4-DOF family mmg4; another one (other particulars, other
+    # roll inputs) runs on the kernels the first compiled: the kernels take numbers
+    assert family_of(Vessel.from_definition(d).rhs) == MMG4
+    other, _ = mmg_definition(
+        Particulars(**SON_NOMOTO, kg_m=9.5, roll_period_s=18.0, roll_damping_ratio=0.08), "another"
+    )
+    compiled = (integrate.run.signatures, integrate.run_batch.signatures)
+    res = simulate.simulate(Vessel.from_definition(other), Step(angle=math.radians(10.0)), duration=60.0)
+    assert (integrate.run.signatures, integrate.run_batch.signatures) == compiled
+    assert res.status == "ok" and res.series["phi"][10] < 0.0  # the rudder's inward heel at first
 
 
 def test_the_propeller_runs_at_the_self_propulsion_point_of_the_service_speed(
@@ -249,8 +259,8 @@ def test_son_nomotos_container_ship_through_the_regressions() -> None:
     """The second validation ship (docs/own-ship.md, "A second ship"): its particulars through the MMG
     regressions against Son & Nomoto's captive-test set (the built-in container_son_nomoto, prime over
     1/2 rho L^2 U^2: x L / d into MMG's 1/2 rho L d U^2), and its manoeuvres beside the built-in's. Measured:
-    the linear derivatives within 20 %, the 10 deg tactical diameter +20 %, the 10/10 overshoots 0.4 deg
-    and 0.2 deg lower; asserted with some room."""
+    the linear derivatives within 20 %, the 10 deg tactical diameter +21 % (with the roll DOF), the 10/10
+    overshoots 0.4 deg and 0.2 deg lower; asserted with some room."""
     d, warnings = mmg_definition(Particulars(**SON_NOMOTO), "Son & Nomoto from particulars")
     assert not any("Yoshimura & Masumoto" in w for w in warnings)  # C_b 0.56: inside their database
     got, tank = d.table.published, get_vessel("container_son_nomoto").table.published

@@ -1,7 +1,8 @@
 """A ship from its main particulars, as a vessel definition (issue 26, the physics half).
 
 :class:`Particulars` (``inputs.py``) are the inputs, checked for physical sense; :func:`mmg_definition`
-(``mmg.py``) makes a definition of the family ``mmg`` (the MMG standard method, as the KVLCC2 ships)
+(``mmg.py``) makes a definition of the family ``mmg4`` (the MMG standard method, as the KVLCC2 ships, with
+a roll DOF)
 from published regressions (``regressions.py``, the B-series propeller in ``bseries.py``);
 :func:`linear_definition` (``linear.py``) a definition of the family ``sway_yaw``, Clarke et al.
 (1983)'s linear model. Both return the warnings of particulars that lie outside a regression's data.

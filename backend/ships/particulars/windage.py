@@ -17,7 +17,9 @@ estimate by one rule, unless it gives its areas (``frontal_area_m2``, ``lateral_
 
 Given areas replace the estimated ones (their centroids stay estimated). The wave loads' box is the ship's
 own L, B, T and displacement. The model's origin is midships on the waterline (``origin_below_waterline``
-0), as the MMG axes and the sway-yaw model's; neither model has roll, so the roll moment is not used."""
+0), as the sway-yaw model's; the MMG model with roll (``mmg4``) puts it at the CG's height, and its
+definition sets ``origin_below_waterline`` to d - KG (``particulars/mmg.py``), so that the wind's roll
+moment is about the CG; the sway-yaw model has no roll."""
 
 from __future__ import annotations
 
