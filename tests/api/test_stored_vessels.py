@@ -225,6 +225,16 @@ def test_from_particulars_is_stored_and_runs(api: TestClient) -> None:
     assert answer["status"] == "ok" and max(abs(h) for h in answer["series"]["heel_deg"]) > 0.0
     for name in ("kg_m", "roll_period_s", "roll_damping_ratio"):  # each default is said
         assert any(w.startswith(f"{name} not given") for w in ship["warnings"]), name
+    # linearised by both methods; roll does not enter sway and yaw to first order, so the roll mode is the
+    # [p, phi] block's own: the natural period and damping ratio the table was made from, exactly
+    table = {p["name"]: p["value"] for p in ship["parameters"]}
+    for method in ("numeric", "analytic"):
+        r = api.post("/api/v1/linearizations", json={"vessel": ship["id"], "method": method})
+        assert r.status_code == 200, r.text
+        mode = r.json()["roll_mode"]
+        assert mode["period_formula_s"] == pytest.approx(table["T_roll"], rel=1e-9)
+        assert mode["natural_frequency_rad_s"] == pytest.approx(2 * math.pi / table["T_roll"], rel=1e-6)
+        assert mode["damping_ratio"] == pytest.approx(table["zeta_roll"], rel=1e-6)
     assert all(p["source"] for p in ship["parameters"])  # every coefficient with its source
     assert post(api, body, status=200)["id"] == ship["id"]
     linear = post(api, {**body, "model": "linear"})

@@ -13,11 +13,12 @@ from typing import Any
 import numpy as np
 import pytest
 
-from backend.ships import linearize, simulate
-from backend.ships.commands import Step
+from backend.ships import linearize, sensitivity, simulate
+from backend.ships.commands import Step, ZigZag
 from backend.ships.derivative import evaluate
 from backend.ships.environment import Environment, Wind
 from backend.ships.families import mmg, mmg4
+from backend.ships.identification import identify, records
 from backend.ships.manoeuvres import registry, runs
 from backend.ships.particulars import Particulars, mmg_definition
 from backend.ships.vessels import Vessel, VesselDefinition, get_vessel
@@ -197,3 +198,41 @@ def test_turning_circles_beside_the_3_dof_model(definition: VesselDefinition) ->
     t3: Any = registry.run("turning_circle", three, side="port").measured
     assert t4.tactical_diameter == pytest.approx(t3.tactical_diameter, rel=1e-3)
     assert get_vessel("kvlcc2").family == "mmg"  # the built-in ships keep the 3-DOF family
+
+
+def test_sensitivity_sees_the_roll_parameters_and_roll_leaves_steering_alone(ship: Vessel) -> None:
+    """P&B's J_roll and J_steering (sensitivity.py) on the 4-DOF ship: K_p is a default parameter (a roll
+    damping coefficient of the hull); halving the damping ratio and K_p itself (derived from it) are the
+    same run; KG moves both heights and the heel; roll never reaches the sway-yaw energy (no Y_phi, N_phi)."""
+    assert "K_p" in sensitivity.default_parameters(ship)
+    study = sensitivity.plan(ship, ["K_p", "zeta_roll", "KG", "N_r"], [-50.0], ["step"], duration=200.0)
+    rows = {r.parameter: r for r in sensitivity.run_study(study).rows}
+    assert all(r.status == "ok" for r in rows.values())
+    k, z = rows["K_p"], rows["zeta_roll"]
+    assert k.roll_change is not None and k.roll_change > 0.0  # less damping, more roll
+    assert k.roll_change == pytest.approx(z.roll_change, rel=1e-9)
+    assert rows["KG"].roll_change is not None and rows["KG"].roll_change < -50.0  # lower CG: z_H, z_R smaller
+    assert all(abs(rows[n].steering_change or 0.0) < 1e-9 for n in ("K_p", "zeta_roll", "KG"))
+    assert abs(rows["N_r"].steering_change or 0.0) > 1.0
+
+
+def test_identification_recovers_a_yaw_and_a_roll_parameter_from_heel_records(ship: Vessel) -> None:
+    """The identification (issue 27) on the 4-DOF ship: records of a truth with N_r x 1.2 and the roll
+    damping ratio x 1.6 (heading, yaw rate and heel, noise-free) give both factors back within 1 %."""
+    truth = {"N_r": 1.2, "zeta_roll": 1.6}
+    made = []
+    for label, cmd in (("zig-zag 20/20", ZigZag(20.0 * DEG, 20.0 * DEG)), ("turn 35", Step(35.0 * DEG))):
+        r = simulate.simulate(ship, cmd, duration=600.0, sample_time=0.5, scales=truth)
+        s = r.series
+        columns = {
+            "time_s": r.time,
+            "rudder_deg": s["delta"] / DEG,
+            "heading_deg": s["psi"] / DEG,
+            "yaw_rate_deg_s": s["r"] / DEG,
+            "heel_deg": s["phi"] / DEG,
+        }
+        made.append(records.check_record(columns, label, label, None))
+    result = identify.identify(identify.plan(ship, made, (), list(truth)))
+    got = {e.name: e.scale for e in result.estimates}
+    for name, factor in truth.items():
+        assert got[name] == pytest.approx(factor, rel=1e-2), name
