@@ -86,3 +86,34 @@ def test_the_fit_improves_on_the_published_set_where_it_was_fitted(
             return max(abs(math.degrees(o.angle) - m) for o, m in zip(zz.overshoots[:2], marin, strict=True))
 
         assert error(identified) < error({}), side
+
+
+def test_a_rudder_bias_per_record_fits_the_zigzags_but_is_no_single_neutral_angle(
+    result: tuple[identify.Result, Vessel],
+) -> None:
+    """Set A (N_r, N_v, Y_v, Y_r) with each record's rudder bias (docs/identification.md, "With a rudder
+    bias per record"): both 10/10s fitted to within 0.6 deg heading RMS, better than without it, and the
+    two biases differ by far more than their standard errors — the bias soaks up an asymmetry of the
+    port-first record, it is not the ship's one straight-running trim (-0.8 deg in both records)."""
+    assert DIR is not None
+    plain, vessel = result
+    limit = vessel.table.published["delta_max"]
+    keep = {"time_s", "rudder_deg", "heading_deg", "yaw_rate_deg_s"}
+    fit = [
+        records.check_record(
+            {k: v for k, v in kv.read(Path(DIR) / f"MARIN_FREE_KVLCC2_{n}_m.dat").items() if k in keep},
+            n, f"records.{i}", None, limit,
+        )
+        for i, n in enumerate(kv.FIT)
+    ]  # fmt: skip
+    res = identify.identify(identify.plan(vessel, fit, (), ["N_r", "N_v", "Y_v", "Y_r"], rudder_bias=True))
+    assert res.status == "converged"
+    worst_plain = max(f.errors.rms["heading_deg"] for f in plain.fit)
+    for f in res.fit:
+        assert f.errors.rms["heading_deg"] < 0.6 < worst_plain
+    port, starboard = res.fit
+    assert port.rudder_bias is not None and starboard.rudder_bias is not None
+    assert port.rudder_bias_std_error is not None and starboard.rudder_bias_std_error is not None
+    gap = abs(port.rudder_bias - starboard.rudder_bias)
+    assert math.degrees(gap) > 0.5
+    assert gap > 20.0 * (port.rudder_bias_std_error + starboard.rudder_bias_std_error)
