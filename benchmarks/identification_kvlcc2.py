@@ -128,6 +128,11 @@ def main() -> None:
         action="store_true",
         help="estimate each fitted record's rudder neutral angle too (the request's rudder_bias)",
     )
+    parser.add_argument(
+        "--bounds",
+        default="",
+        help="factor bounds, e.g. 'N_rrr=0.5:2,Y_vrr=0.5:2' (the request's bounds)",
+    )
     parser.add_argument("--json", help="also write the results to this file")
     args = parser.parse_args()
     if not args.dir:
@@ -151,7 +156,13 @@ def main() -> None:
     held = [record(n, f"validation.{i}", keep | {"north_m", "east_m"}) for i, n in enumerate(HELD_OUT)]
     names = None if args.parameters == "auto" else args.parameters.split(",")
     t0 = time.perf_counter()
-    res = identify.identify(identify.plan(vessel, fit, held, names, rudder_bias=args.rudder_bias))
+    bounds = {}
+    for item in filter(None, args.bounds.split(",")):
+        name, _, pair = item.partition("=")
+        lo, _, hi = pair.partition(":")
+        bounds[name] = (float(lo), float(hi))
+    plan = identify.plan(vessel, fit, held, names, rudder_bias=args.rudder_bias, factor_bounds=bounds)
+    res = identify.identify(plan)
     elapsed = time.perf_counter() - t0
     out: dict[str, object] = {
         "time_s": round(elapsed, 1),

@@ -8,7 +8,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from shared_models.common import MAX_NAME_LENGTH, ParameterName, Schema, VesselId, unit
+from shared_models.common import MAX_NAME_LENGTH, Finite, ParameterName, Schema, VesselId, unit
 
 MAX_RECORDS = 8
 MAX_PARAMETERS = 12
@@ -92,6 +92,14 @@ class IdentificationRequest(Schema):
     )
     save_as: str | None = Field(
         None, min_length=1, max_length=MAX_NAME_LENGTH, description="The identified ship's name."
+    )
+    bounds: dict[ParameterName, list[Finite]] = Field(
+        default_factory=dict,
+        max_length=MAX_PARAMETERS,
+        description="Tighter bounds on some estimates: parameter -> [lo, hi], factors on the base's value "
+        "(each inside the factors its admissible range allows; 422 beyond). Without: the admissible "
+        "range's, which is often open (any finite cubic coefficient).",
+        examples=[{"N_rrr": [0.5, 2.0]}],
     )
     rudder_bias: bool = Field(
         False,

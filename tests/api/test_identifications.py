@@ -334,6 +334,11 @@ BEYOND = _changed("rudder_deg", 5, 50.0)  # the naval vessel's delta_max: 45 deg
         ({"records": []}, "records"),
         ({"records": [{**_arrays(), "noise": {"heel_deg": 0.1}}]}, "records.0.noise.heel_deg"),
         ({"starts": 9}, "starts"),
+        ({"bounds": {"Y_|u|v": [0.5, 2.0]}}, "bounds.Y_|u|v"),  # not among the parameters estimated
+        ({"bounds": {"N_|u|r": [2.0, 0.5]}}, "bounds.N_|u|r"),  # lo >= hi
+        ({"bounds": {"N_|u|r": [0.5]}}, "bounds.N_|u|r"),
+        ({"parameters": ["I_xx"], "bounds": {"I_xx": [-1.0, 2.0]}}, "bounds.I_xx"),  # I_xx > 0: factor > 0
+        ({"bounds": {"N_|u|r": [0.5, "2"]}}, "bounds.N_|u|r.1"),  # a string is no number
         ({"initial_speed_m_s": -1}, "initial_speed_m_s"),
         ({"initial_speed_m_s": 1e-310}, "initial_speed_m_s"),  # below the ship's minimum, 1.6 m/s
         ({"vessel": "nomoto_tanker", "parameters": None}, "parameters"),  # no sway: no sensitivity measure

@@ -241,6 +241,29 @@ def test_rudder_bias_per_record_recovers_the_offsets_and_the_estimates() -> None
     assert worst > 0.01
 
 
+def test_bounds_given_hold_the_estimates_and_say_so() -> None:
+    """Bounds tighter than the admissible range: the estimate of N_|u|r (truth x1.3) stops at the upper
+    bound given, 1.2, and says so; the unbounded others stay free. Bounds for a parameter not estimated,
+    inverted or beyond the admissible range are refused naming ``bounds.<name>``."""
+    res = identify.identify(
+        identify.plan(NAVAL, twin.twin_records(None), (), NAMES, factor_bounds={"N_|u|r": (0.5, 1.2)})
+    )
+    (e,) = [e for e in res.estimates if e.name == "N_|u|r"]
+    assert e.at_bound and e.scale == pytest.approx(1.2, abs=1e-6)
+    assert any("N_|u|r ended at a bound given for it" in w for w in res.warnings)
+    for bad, words in (
+        ({"K_p": (0.5, 2.0)}, "not among the parameters"),
+        ({"N_|u|r": (2.0, 0.5)}, "lo < hi"),
+        ({"N_|u|r": (0.5, math.inf)}, "finite"),
+    ):
+        with pytest.raises(IdentificationError) as info:
+            identify.plan(NAVAL, twin.twin_records(None), (), NAMES, factor_bounds=bad)
+        assert info.value.field == f"bounds.{next(iter(bad))}" and words in str(info.value)
+    with pytest.raises(IdentificationError) as info:
+        identify.plan(NAVAL, twin.twin_records(None), (), ["I_xx"], factor_bounds={"I_xx": (-1.0, 2.0)})
+    assert info.value.field == "bounds.I_xx" and "within [1e-09, inf]" in str(info.value)
+
+
 def test_a_fit_stopped_at_its_evaluation_limit_says_so(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(estimate, "MAX_EVALUATIONS", 2)
     res = identify.identify(identify.plan(NAVAL, twin.twin_records(None), (), NAMES))

@@ -55,6 +55,7 @@ def plan(req: IdentificationRequest, limits: work.Limits = work.LIMITS) -> Plan:
             req.seed,
             limits,
             req.rudder_bias,
+            req.bounds,
         )
 
 

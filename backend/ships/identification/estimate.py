@@ -68,6 +68,7 @@ class Plan:
     starts: int = 1
     seed: int = 0
     rudder_bias: bool = False
+    factor_bounds: Mapping[str, tuple[float, float]] = field(default_factory=dict)
 
     @property
     def steps_per_evaluation(self) -> int:
@@ -142,6 +143,41 @@ def bounds(vessel: Vessel, names: Sequence[str]) -> tuple[np.ndarray, np.ndarray
         lo.append(a + (1e-9 if math.isfinite(a) else 0.0))
         hi.append(b - (1e-9 if math.isfinite(b) else 0.0))
     return np.array(lo), np.array(hi)
+
+
+def check_factor_bounds(
+    vessel: Vessel,
+    given: Mapping[str, Sequence[float]],
+    names: Sequence[str] | None,
+    field_name: str = "bounds",
+) -> dict[str, tuple[float, float]]:
+    """The user's bounds on scale factors, checked: each a parameter estimated (or, with ``names`` None,
+    one the vessel has), lo < hi, finite, and inside the factor range its admissible range allows
+    (nothing is clamped: a bound beyond it is refused, naming that range)."""
+    out: dict[str, tuple[float, float]] = {}
+    for name, pair in given.items():
+        where = f"{field_name}.{name}"
+        if names is not None and name not in names:
+            raise IdentificationError(
+                f"{name[:40]!r} is not among the parameters estimated ({', '.join(names)})", where
+            )
+        if names is None:
+            check_parameters(vessel, [name], where)
+        if len(pair) != 2 or not all(math.isfinite(x) for x in pair) or not pair[0] < pair[1]:
+            raise IdentificationError(
+                f"the bounds of {name} are [lo, hi] factors on its base value, finite, lo < hi; got "
+                f"{list(pair)}",
+                where,
+            )
+        lo, hi = bounds(vessel, [name])
+        if pair[0] < lo[0] - 1e-12 or pair[1] > hi[0] + 1e-12:
+            raise IdentificationError(
+                f"the bounds of {name} must lie within [{lo[0]:.6g}, {hi[0]:.6g}] (its admissible range "
+                f"{vessel.table[name].admissible.text} over its base value {vessel.table.published[name]:g})",
+                where,
+            )
+        out[name] = (float(pair[0]), float(pair[1]))
+    return out
 
 
 START_STEP = 1e-6  # absolute step (SI, rad) of the Jacobian's differences in an initial state

@@ -107,6 +107,7 @@ def plan(
     seed: int = 0,
     limits: work.Limits = work.LIMITS,
     rudder_bias: bool = False,
+    factor_bounds: Mapping[str, Sequence[float]] | None = None,
 ) -> Plan:
     """Check everything that can be checked before a run: the parameters, each record against the vessel
     and the work limits, the whole identification's work."""
@@ -124,7 +125,8 @@ def plan(
     setups = tuple(model.setup(vessel, r, speed, f"records.{i}", limits) for i, r in enumerate(records))
     held = tuple(model.setup(vessel, r, speed, f"validation.{i}", limits) for i, r in enumerate(validation))
     names = None if parameters is None else tuple(parameters)
-    p = Plan(vessel, setups, held, names, starts, seed, rudder_bias)
+    given = estimate.check_factor_bounds(vessel, factor_bounds or {}, names)
+    p = Plan(vessel, setups, held, names, starts, seed, rudder_bias, given)
     worst = p.max_runs * max(s.steps for s in (*setups, *held))
     if worst > estimate.MAX_WORK_STEPS:
         raise IdentificationError(
@@ -229,8 +231,11 @@ def identify(
     sig = estimate.sigmas(p.records)
     problem = Problem(vessel, p.records, tuple(names), sig, budget, progress, rudder_bias=p.rudder_bias)
     lo_t, hi_t = estimate.bounds(vessel, names)
+    for i, n in enumerate(names):  # the user's bounds, inside the admissible ones (checked by plan)
+        if n in p.factor_bounds:
+            lo_t[i], hi_t[i] = p.factor_bounds[n]
     lo, hi = estimate.full_bounds(problem, lo_t, hi_t)
-    x0 = problem.x0(np.ones(len(names)))
+    x0 = problem.x0(np.clip(np.ones(len(names)), lo_t, hi_t))
     statistics.determined(problem, x0)  # a refusal before any iteration
     rng = np.random.default_rng(p.seed)
     starts = [x0] + [
@@ -265,13 +270,19 @@ def identify(
     table = vessel.table
     estimates = []
     warnings = list(st.warnings)
+    unused = [n for n in p.factor_bounds if n not in names]
+    if unused:
+        warnings.append(f"bounds given for parameters not chosen, not used: {', '.join(unused)}")
     for i, n in enumerate(names):
         base = table.published[n]
         half = st.t95 * st.std_error[i]
         scale_ci = (float(theta[i] - half), float(theta[i] + half))
         value_ci = sorted((scale_ci[0] * base, scale_ci[1] * base))
         at_bound = bool(theta[i] <= lo[i] + 1e-9 or theta[i] >= hi[i] - 1e-9)
-        if at_bound:
+        if at_bound and n in p.factor_bounds:
+            bound = p.factor_bounds[n]
+            warnings.append(f"{n} ended at a bound given for it (factors [{bound[0]:g}, {bound[1]:g}])")
+        elif at_bound:
             warnings.append(f"{n} ended at a bound of its admissible range ({table[n].admissible.text})")
         estimates.append(
             Estimate(
