@@ -32,17 +32,18 @@ def _ms(c: httpx.Client, method: str, path: str, body: dict[str, Any]) -> tuple[
     return (time.perf_counter() - t0) * 1e3, r
 
 
-def measure(url: str, repeat: int) -> dict[str, Any]:
+def measure(url: str, repeat: int, duration: float = 150.0) -> dict[str, Any]:
+    """Each built-in run is timed between two stored ships' runs (paired, so that a change of the
+    machine's load moves both)."""
     out: dict[str, Any] = {}
+    run = {**RUN, "duration_s": duration}
     with httpx.Client(base_url=url, timeout=120.0) as c:
         for base, name in BASES.items():
             value = next(
                 p["value"] for p in c.get(f"{API}/vessels/{base}").json()["parameters"] if p["name"] == name
             )
-            run = RUN
-            builtin = [_ms(c, "POST", "/simulations", {**run, "vessel": base})[0] for _ in range(repeat + 1)][
-                1:
-            ]
+            _ms(c, "POST", "/simulations", {**run, "vessel": base})  # its build cached, as a user's
+            builtin: list[float] = []
             posts, firsts, seconds = [], [], []
             for k in range(repeat):
                 body = {
@@ -59,6 +60,7 @@ def measure(url: str, repeat: int) -> dict[str, Any]:
                 assert r.status_code == 200, r.text
                 firsts.append(first)
                 seconds.append(_ms(c, "POST", "/simulations", {**run, "vessel": vid})[0])
+                builtin.append(_ms(c, "POST", "/simulations", {**run, "vessel": base})[0])
                 c.delete(f"{API}/vessels/{vid}", headers={"Authorization": f"Bearer {token}"})
 
             med = statistics.median(builtin)
@@ -85,7 +87,7 @@ def measure(url: str, repeat: int) -> dict[str, Any]:
                 assert r.status_code == 201, r.text
                 posts.append(ms)
                 vid, token = r.json()["id"], r.json()["delete_token"]
-                first, r = _ms(c, "POST", "/simulations", {**RUN, "vessel": vid})
+                first, r = _ms(c, "POST", "/simulations", {**run, "vessel": vid})
                 assert r.status_code == 200, r.text
                 firsts.append(first)
                 c.delete(f"{API}/vessels/{vid}", headers={"Authorization": f"Bearer {token}"})
@@ -101,11 +103,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--api", default=None, help="a running service (default: start one)")
     ap.add_argument("--repeat", type=int, default=10)
+    ap.add_argument("--duration", type=float, default=150.0, help="each run's duration (s)")
     ap.add_argument("--json", default=None)
     args = ap.parse_args()
     with _service(args.api) as (url, proc):
         _wait_healthy(url, START_TIMEOUT_S, proc)
-        result = {"machine": _machine(), "stored_vessels": measure(url, args.repeat)}
+        result = {"machine": _machine(), "stored_vessels": measure(url, args.repeat, args.duration)}
     text = json.dumps(result, indent=2)
     print(text)
     if args.json:

@@ -12,6 +12,7 @@ manoeuvre, the dynamics endpoint, a small sensitivity study) and rendered to byt
 
 from __future__ import annotations
 
+import gc
 import json
 import time
 from typing import Any
@@ -77,5 +78,15 @@ def warm_requests() -> float:
 
 
 def warm_up() -> float:
-    """The kernels, then the requests; seconds."""
-    return simulate.warm_up() + warm_requests()
+    """The kernels, then the requests, then what they left alive frozen out of the garbage collector's
+    reach; seconds.
+
+    After the warm-up the process holds a few hundred thousand long-lived objects (numba's dispatchers
+    and types, scipy, pydantic's schemas, the vessels). Python's full collection walks every one of them:
+    about 130 ms here, landing on whichever request allocates at that moment (a POST /vessels of 10 ms
+    took 140). ``gc.freeze()`` moves them to a permanent generation that collections skip, as servers that
+    preload their code do; what requests allocate is collected as before."""
+    seconds = simulate.warm_up() + warm_requests()
+    gc.collect()
+    gc.freeze()
+    return seconds
