@@ -12,7 +12,7 @@ from collections.abc import Callable
 from pydantic import ValidationError
 
 from frontend import jobs
-from frontend.client import ApiError, RudderLabClient, cancel_token
+from frontend.client import ApiError, RudderLabClient
 from frontend.notices import Notices
 from frontend.state import SessionState, Settings, SettingsError, to_request
 from frontend.state import events as ev
@@ -82,6 +82,9 @@ class Identifying:
     def _identify(self, request: Callable[[], IdentificationRequest]) -> None:
         st = self.state
 
+        def keep_token(token: str | None) -> None:
+            st.identification_job_token = token
+
         def seen(job: IdentificationJob) -> None:
             st.identification_job = job.job_id
             st.identification_progress.append(job.progress)
@@ -91,18 +94,19 @@ class Identifying:
             st.identification_progress = []
             self.events.emit(ev.IdentificationStarted())
             req = request()
-            answer = self.api.identify(req)
-            if isinstance(answer, IdentificationJob):  # the 202 that started it: the only one with its token
-                st.identification_job_token = cancel_token(answer)
-            answer = jobs.follow(
-                answer, IdentificationJob, lambda j: self.api.identification_job(j.job_id), seen, self._closed
+            answer, failure = jobs.result_of(
+                self.api.identify(req),
+                IdentificationJob,
+                lambda j: self.api.identification_job(j.job_id),
+                seen,
+                self._closed,
+                keep_token,
+                st.identification_progress,
+                "Identification",
             )
-            if isinstance(answer, IdentificationJob):
-                st.identification_progress.append(answer.progress)
-                if answer.status != "done" or answer.result is None:
-                    self.events.emit(ev.IdentificationFailed(jobs.ended("Identification", answer)))
-                    return
-                answer = answer.result
+            if answer is None:
+                self.events.emit(ev.IdentificationFailed(failure or "Identification failed"))
+                return
             with st.lock:
                 st.identification, st.identification_request = answer, req
             self.notices.clear_error()

@@ -1,13 +1,14 @@
 """The dashboard's side of a backend job (a sensitivity study, a Monte Carlo study, an identification):
-follow it while it runs (:func:`follow`), say how it ended when it did not finish (:func:`ended`), cancel it
-(:func:`cancel`). One way for every kind, used by the worker (:mod:`frontend.worker`) and its Identify part
-(:mod:`frontend.identifying`); it calls the backend and never touches a GUI handle."""
+follow it while it runs (:func:`follow`), take a POST's answer to its end (:func:`result_of`), say how it
+ended when it did not finish (:func:`ended`), cancel it (:func:`cancel`). One way for every kind, used by
+the worker (:mod:`frontend.worker`) and its Identify part (:mod:`frontend.identifying`); it calls the
+backend and never touches a GUI handle."""
 
 from __future__ import annotations
 
 import threading
 from collections.abc import Callable
-from typing import Protocol, TypeVar
+from typing import Any, Protocol, TypeVar
 
 from frontend.client import ApiError
 from frontend.notices import Notices
@@ -22,7 +23,16 @@ class Job(Protocol):
     message: str | None
 
 
+class ResultJob(Job, Protocol):
+    """A job whose answer, once done, is its ``result`` (an uncertainty study, an identification)."""
+
+    progress: float
+    result: Any
+    cancel_token: str | None
+
+
 J = TypeVar("J", bound=Job)
+R = TypeVar("R", bound=ResultJob)
 A = TypeVar("A")
 
 
@@ -42,6 +52,32 @@ def follow(
         closed.wait(POLL_S)
         answer = fetch(answer)
     return answer
+
+
+def result_of(
+    answer: A | R,
+    kind: type[R],
+    fetch: Callable[[R], A | R],
+    seen: Callable[[R], None],
+    closed: threading.Event,
+    keep_token: Callable[[str | None], None],
+    progress: list[float],
+    what: str,
+) -> tuple[A | None, str | None]:
+    """A POST's answer taken to its end: ``(the answer, None)`` when the backend gave it at once or the job
+    finished with it, ``(None, how it ended)`` otherwise (:func:`ended`, ``what`` naming it). A job's cancel
+    token, given only in the 202 that started it, goes to ``keep_token``; it is followed (:func:`follow`)
+    and its last progress appended to ``progress``."""
+    if isinstance(answer, kind):
+        keep_token(answer.cancel_token or None)
+    answer = follow(answer, kind, fetch, seen, closed)
+    if not isinstance(answer, kind):
+        return answer, None
+    progress.append(answer.progress)
+    if answer.status != "done" or answer.result is None:
+        return None, ended(what, answer)
+    result: A = answer.result
+    return result, None
 
 
 def ended(what: str, job: Job) -> str:

@@ -334,6 +334,9 @@ class Worker(StoredStudies, Identifying):
     def _uncertainty(self, request: Callable[[], UncertaintyRequest]) -> None:
         st = self.state
 
+        def keep_token(token: str | None) -> None:
+            st.uncertainty_job_token = token
+
         def seen(job: UncertaintyJob) -> None:
             st.uncertainty_job = job.job_id
             st.uncertainty_progress.append(job.progress)
@@ -343,18 +346,19 @@ class Worker(StoredStudies, Identifying):
             req = request()
             st.uncertainty_progress = []
             self.events.emit(ev.UncertaintyStarted())
-            answer = self.api.uncertainty(req)
-            if isinstance(answer, UncertaintyJob):  # the 202 that started it: the only one with its token
-                st.uncertainty_job_token = cancel_token(answer)
-            answer = jobs.follow(
-                answer, UncertaintyJob, lambda j: self.api.uncertainty_job(j.job_id), seen, self._closed
+            answer, failure = jobs.result_of(
+                self.api.uncertainty(req),
+                UncertaintyJob,
+                lambda j: self.api.uncertainty_job(j.job_id),
+                seen,
+                self._closed,
+                keep_token,
+                st.uncertainty_progress,
+                "Study",
             )
-            if isinstance(answer, UncertaintyJob):
-                st.uncertainty_progress.append(answer.progress)
-                if answer.status != "done" or answer.result is None:
-                    self.events.emit(ev.UncertaintyFailed(jobs.ended("Study", answer)))
-                    return
-                answer = answer.result
+            if answer is None:
+                self.events.emit(ev.UncertaintyFailed(failure or "Study failed"))
+                return
             with st.lock:
                 st.uncertainty, st.uncertainty_request = answer, req
             self.notices.clear_error()
